@@ -10,11 +10,14 @@ One removal query is one or more OMPL problems with sp's set-up:
   angle times the part's radius about the pivot, so that ``range`` and the validity-checking
   resolution are lengths in model units (the SO(3) weight of OMPL's SE(3) space is twice that
   radius, its SO(3) distance being half the angle);
-- **stages of growing rotation** (``rotations``, degrees): most removals from an assembly need
-  little rotation, and a part that fits a channel closely has almost none to spare, so that uniform
-  sampling of SO(3) wastes nearly every sample. The query is tried first in R^3 (0: translation
-  only), then with the rotation vector bounded (``0 < angle < 180``: an R^6 space of translation and
-  rotation vector times the radius), then in SE(3) proper (180), each stage with a share of the time;
+- **stages** (``stages``): most removals from an assembly need little rotation, or a turn about one
+  of the part's own axes (a key, a hinge, a bayonet, a ring on a bent bar), and a part that fits a
+  channel closely has almost no rotation to spare, so that uniform sampling of SO(3) wastes nearly
+  every sample. The query is tried in R^3 (``"r3"``: translation only), in R^4 (``"axes"``:
+  translation and a turn about one principal axis through the pivot, one stage per axis), in R^6
+  (``"r6:<degrees>"``: translation and any rotation up to that angle, as a rotation vector) and in
+  SE(3) proper (``"se3"``), each stage a fresh, separately seeded OMPL problem with its share of the
+  time (or, with ``slice``, in turns of growing length);
 - **bounds**: the boundary box widened by the part's size (so that it can get out) plus a margin;
 - the **world** is the state validity checker (:meth:`sp.world.World.is_valid`), checked along
   motions at the world's resolution;
@@ -42,8 +45,9 @@ Determinism. OMPL draws every generator's seed from one process-wide seed genera
 ("will not lead to deterministic sampling"), which holds for the generators that exist already, not
 for those made afterwards. Each query makes every OMPL object it uses (spaces, planners,
 simplifiers, samplers) *after* re-seeding with a seed derived from ``--seed``, the part's name and
-the stage (the error is silenced). A query's result then depends only on that seed, its inputs and
-the planner's termination: planners that stop at their first solution (RRTConnect, RRT, KPIECE, and
+the stage and its round (the error is silenced). A query's result then depends only on that seed,
+its inputs and the planner's termination (and on which run finds it: a run that finds a path well
+within its time finds the same one again): planners that stop at their first solution (RRTConnect, RRT, KPIECE, and
 the optimising planners, given a cost threshold that any path meets unless ``optimize`` is set) give
 the same path in a fresh process and in one that has planned before. Runs that end on the time
 limit, and PRM (which looks for a solution in a second thread), are not reproducible.
@@ -313,8 +317,14 @@ class OmplPlanner:
     the query's first three axis lines: hinges, keys, bayonets, screws); ``"r6:<degrees>"``
     translation and any rotation up to that angle; ``"se3"`` all of SE(3)."""
     shares: tuple = (1.0, 3.0, 4.0)
-    """Relative time of each stage (``"axes"`` shares its time among its axes); a stage that ends
-    early leaves its time to the next."""
+    """Relative time of each stage (``"axes"`` shares its time among its axes)."""
+    slice: float = 0.0
+    """0: each stage once, in order, with its share of the time (a stage that ends early leaves its
+    time to the next). Else the stages take turns: in round ``k`` each runs afresh for
+    ``slice * 2**k`` seconds times its share over the mean share, until one finds a path or the
+    time is up (restarts: a quick stage is not kept waiting behind a slow one, and an unlucky long
+    run is cut short; on the ATA assemblies it did not pay, the solving stage needing a few
+    seconds in one run)."""
     setup: str = "sp"
     """``"sp"``: the set-up above; ``"plain"``: OMPL's defaults, the benchmarks' baseline."""
     range: float | None = None
@@ -372,6 +382,8 @@ class OmplPlanner:
             raise PlanningError("shares: one positive number per stage")
         if self.range is not None and not self.range > 0:
             raise PlanningError("range must be positive")
+        if not self.slice >= 0:
+            raise PlanningError("slice must be a number of seconds (0: no rounds)")
         if not self.resolution_factor > 0 or not self.range_fraction > 0:
             raise PlanningError("resolution_factor and range_fraction must be positive")
         if not isinstance(self.options, dict):
@@ -404,15 +416,10 @@ class OmplPlanner:
         detail: dict = {"planner": self.planner, "setup": self.setup, "stages": []}
         found = None
         try:
-            weights = [s for *_, s in stages]
-            for k, (kind, angle, axis, _) in enumerate(stages):
-                now = time.monotonic()
-                if now >= deadline:
-                    break
-                share = weights[k] / sum(weights[k:])
-                stage_deadline = now + share * (deadline - now)
-                _reseed(ou, query_seed(query.seed, part, 1000 * self.salt + k))
+            for k, r, (kind, angle, axis, _), stage_deadline in self._schedule(stages, deadline):
+                _reseed(ou, query_seed(query.seed, part, 1000 * (1000 * self.salt + r) + k))
                 got = self._stage(query, kind, angle, axis, stage_deadline, deadline, blockers, ob, og)
+                got[1]["round"] = r
                 detail["stages"].append(got[1])
                 if got[0] is not None:
                     found = got[0]
@@ -430,6 +437,28 @@ class OmplPlanner:
         return RemovalResult(Status.FOUND, self.name, path=path, direction=direction,
                              blockers=frozenset(blockers), complete=False, seconds=seconds,
                              checks=checks, tried=(label,), detail=detail)
+
+    def _schedule(self, stages, deadline: float):
+        """``(stage index, round, stage, deadline of this run)`` in the order the stages run (a
+        generator: each deadline is computed from the clock when the run starts)."""
+        weights = [s for *_, s in stages]
+        if self.setup == "plain" or self.slice == 0:
+            for k, st in enumerate(stages):
+                now = time.monotonic()
+                if now >= deadline:
+                    return
+                share = weights[k] / sum(weights[k:])
+                yield k, 0, st, now + share * (deadline - now)
+            return
+        mean = sum(weights) / len(weights)
+        r = 0
+        while True:
+            for k, st in enumerate(stages):
+                now = time.monotonic()
+                if now >= deadline:
+                    return
+                yield k, r, st, min(deadline, now + self.slice * (2 ** r) * weights[k] / mean)
+            r += 1
 
     def _stages(self, query: RemovalQuery) -> list[tuple[str, float, np.ndarray | None, float]]:
         """``(space kind, rotation bound in radians, axis, time share)`` per stage."""
@@ -652,15 +681,17 @@ class OmplPlanner:
         origin = Parametrisation(np.zeros(3), reach, lo, hi)
         same_rotation = g.quat_angle(g.compose(b, g.inverse(a))[3:7]) < 1e-9
         kinds = ("r3", "se3") if same_rotation else ("se3",)
+        rng = min(self.range if self.range is not None else self.range_fraction * world.boundary.diagonal,
+                  max(fine, world.segment_length(part, a, b) / 4))
         for kind in kinds:
             limit = min(deadline, time.monotonic() + 5.0 / len(kinds))
-            piece = self._reconnect_in(world, part, origin, kind, a, b, limit, ob, og)
+            piece = self._reconnect_in(world, part, origin, kind, a, b, limit, ob, og, rng)
             if piece is not None:
                 return piece
         return None
 
     @staticmethod
-    def _reconnect_in(world, part, origin, kind, a, b, limit, ob, og):
+    def _reconnect_in(world, part, origin, kind, a, b, limit, ob, og, rng: float | None = None):
         fine = world.resolution / 4
         sp_ = _Space(ob, origin, kind)
         ss = og.SimpleSetup(sp_.space)
@@ -676,7 +707,7 @@ class OmplPlanner:
         si.setStateValidityCheckingResolution(min(0.5, 0.5 * fine / sp_.space.getMaximumExtent()))
         ss.setStartAndGoalStates(sp_.alloc(a[:3], a[3:7]), sp_.alloc(b[:3], b[3:7]))
         pl = og.RRTConnect(si)
-        pl.setRange(max(fine, world.segment_length(part, a, b) / 4))
+        pl.setRange(float(rng) if rng else max(fine, world.segment_length(part, a, b) / 4))
         ss.setPlanner(pl)
         ss.solve(ob.PlannerTerminationCondition(lambda: time.monotonic() > limit))
         if not ss.haveExactSolutionPath():

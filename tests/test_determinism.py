@@ -1,0 +1,128 @@
+"""Determinism (issue 8): the same scene, options and ``--seed`` give the same plan, byte for byte.
+
+``sp plan --reproducible`` writes the measured times of ``stats`` as 0.0 (and ``"reproducible":
+true``), so that two runs give the same file. Each case runs ``sp plan --seed 3 --time-limit 6`` three
+times (no case comes near the limit but the xfail), in separate processes with different
+``PYTHONHASHSEED`` (hash order must never leak into a plan): twice with
+``--reproducible`` (the files must be equal byte for byte) and once without (the file must differ
+from those only in the timing fields: ``stats.seconds``, ``stats.per_part.<part>.seconds`` and the
+``stats.reproducible`` flag itself).
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+
+import pytest
+
+import sp
+from sp.search import plan
+
+from conftest import REPO, SCENES
+
+TIMING_FIELDS = ("stats.seconds", "stats.per_part.*.seconds", "stats.reproducible")
+"""The only fields in which a plan written without ``--reproducible`` may differ from one written
+with it (``*``: any part)."""
+
+
+def _run(scene, chain: str, out, hashseed: int, reproducible: bool, seed: int = 3) -> subprocess.Popen:
+    env = dict(os.environ, PYTHONHASHSEED=str(hashseed))
+    args = [sys.executable, "-m", "sp.cli", "-q", "plan", str(scene), "-o", str(out), "--planner", chain,
+            "--seed", str(seed), "--time-limit", "6"] + (["--reproducible"] if reproducible else [])
+    return subprocess.Popen(args, cwd=REPO, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+
+
+def _leaves(d, path=()):
+    if isinstance(d, dict):
+        for k, v in d.items():
+            yield from _leaves(v, path + (str(k),))
+    elif isinstance(d, list):
+        for k, v in enumerate(d):
+            yield from _leaves(v, path + (str(k),))
+    else:
+        yield path, d
+
+
+def differing_fields(a: dict, b: dict) -> set[str]:
+    """Dotted paths of the leaves in which two plans differ (present in one only, or unequal)."""
+    la, lb = dict(_leaves(a)), dict(_leaves(b))
+    return {".".join(k) for k in set(la) | set(lb) if la.get(k, KeyError) != lb.get(k, KeyError)}
+
+
+def _timing(field: str) -> bool:
+    parts = field.split(".")
+    return (field in ("stats.seconds", "stats.reproducible")
+            or (len(parts) == 4 and parts[:2] == ["stats", "per_part"] and parts[3] == "seconds"))
+
+
+def three_runs(tmp_path, scene, chain: str):
+    """(reproducible bytes, reproducible bytes, plain bytes) of three concurrent runs."""
+    outs = [tmp_path / f"{k}.json" for k in "abc"]
+    procs = [_run(scene, chain, outs[0], 1, True), _run(scene, chain, outs[1], 2, True),
+             _run(scene, chain, outs[2], 3, False)]
+    for p in procs:
+        _, err = p.communicate(timeout=600)
+        assert p.returncode in (0, 2), err
+    return tuple(o.read_bytes() for o in outs)
+
+
+CASES = {
+    "straight, blocks model": (SCENES / "blocks_model.sp", "straight"),
+    "axis-path, L slot": (SCENES / "l_slot.sp", "straight,axis-path"),
+    "rrtconnect, rotation key": (SCENES / "rotation_key.sp", "straight,rrtconnect"),
+}
+_RUNS: dict = {}
+
+
+def runs(case: str, tmp_path_factory):
+    """The three runs of a case, made once per session."""
+    if case not in _RUNS:
+        scene, chain = CASES[case]
+        _RUNS[case] = three_runs(tmp_path_factory.mktemp("det"), scene, chain)
+    return _RUNS[case]
+_OMPL_STAGES = pytest.mark.xfail(strict=True, reason=(
+    "planners/ompl_se3.py OmplPlanner.plan: a stage that does not solve (here the R^3 stage: the key "
+    "must turn) ends on its share of the time, so how many validity checks it made depends on the "
+    "machine's speed and load, and stats.collision_checks / pair_tests differ from run to run (the "
+    "path itself is the same): --reproducible files differ. Give stages a budget of validity checks "
+    "(deterministic) instead of seconds, or leave the counters of time-limited stages out of a "
+    "reproducible plan"))
+
+
+@pytest.mark.parametrize("case", [pytest.param(c, marks=_OMPL_STAGES) if c == "rrtconnect, rotation key" else c
+                                  for c in CASES])
+def test_same_inputs_same_plan_byte_for_byte(case, tmp_path_factory):
+    a, b, c = runs(case, tmp_path_factory)
+    assert a == b, sorted(differing_fields(json.loads(a), json.loads(b)))
+    da, dc = json.loads(a), json.loads(c)
+    assert da["stats"]["reproducible"] is True and "reproducible" not in dc["stats"]
+    diff = differing_fields(da, dc)
+    assert all(_timing(f) for f in diff), sorted(f for f in diff if not _timing(f))
+    assert "stats.seconds" in diff   # the plain run did measure its time
+
+
+@pytest.mark.parametrize("chain", ["straight,axis-path", "straight,rrtconnect"])
+def test_a_process_that_has_planned_before_plans_the_same(chain):
+    """In one process, a second plan of the same scene is the same file (no state leaks from one
+    plan into the next: caches, OMPL's seed generator). The L slot: OMPL solves it in its first
+    stage, so nothing here ends on a time share."""
+    scene = SCENES / "l_slot.sp"
+    asm = sp.load(scene)
+    first = plan(asm, planners=tuple(chain.split(",")), seed=3, reproducible=True, scene=str(scene))
+    other = sp.load(SCENES / "maze.sp")
+    plan(other, planners=tuple(chain.split(",")), seed=5, reproducible=True)
+    second = plan(asm, planners=tuple(chain.split(",")), seed=3, reproducible=True, scene=str(scene))
+    assert first.dumps() == second.dumps()
+
+
+def test_the_seed_is_in_the_plan_and_changes_only_what_samples():
+    """--seed is recorded; straight moves do not depend on it."""
+    asm = sp.load(SCENES / "blocks_model.sp")
+    a = plan(asm, seed=1, reproducible=True)
+    b = plan(asm, seed=2, reproducible=True)
+    assert a.stats["seed"] == 1 and b.stats["seed"] == 2
+    da, db = a.to_json(), b.to_json()
+    assert differing_fields(da, db) == {"stats.seed"}

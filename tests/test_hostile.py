@@ -1,0 +1,303 @@
+"""Hostile sizes (issue 8): a 200 MB file, a Boolean tree 100,000 deep, a polygon of a million
+edges, a mesh of ten million triangles, a reference cycle. Each ends in a clear error or finishes,
+within bounded memory, never a hang or a crash.
+
+Each case runs the ``sp`` command in a process of its own under an address-space limit
+(``RLIMIT_AS``) and a timeout, and looks at its exit status, wall time and peak memory.
+The real sizes are too big for the default run: small stand-ins run here, the large ones are
+``slow`` (and were run once by hand at full size; see the report of issue 8).
+"""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from conftest import REPO, SCENES
+
+BLOCKS = SCENES / "blocks_model.sp"
+MiB = 2 ** 20
+GiB = 2 ** 30
+
+
+_PEAK = r"""
+import os, resource, sys, json, time, subprocess
+mem, timeout, args = int(sys.argv[1]), float(sys.argv[2]), sys.argv[3:]
+def limit():
+    resource.setrlimit(resource.RLIMIT_AS, (mem, mem))
+t0 = time.monotonic()
+p = subprocess.Popen([sys.executable, "-m", "sp.cli", *args], preexec_fn=limit,
+                     stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+try:
+    _, err = p.communicate(timeout=timeout)
+    rc = p.returncode
+except subprocess.TimeoutExpired:
+    p.kill(); _, err = p.communicate(); rc = "timeout"
+peak = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss / 1024
+print(json.dumps({"rc": rc, "wall": time.monotonic() - t0, "peak_mib": peak, "err": err.decode(errors="replace")}))
+"""
+
+
+def measured(args, *, memory: int = 2 * GiB, timeout: float = 120) -> dict:
+    """Run ``sp ARGS`` under an address-space limit of ``memory`` bytes and a timeout: its exit
+    status (``"timeout"`` when killed), wall seconds, peak resident memory (MiB) and stderr. The
+    ``sp`` process is the only child of a fresh helper, whose RUSAGE_CHILDREN is then its own."""
+    r = subprocess.run([sys.executable, "-c", _PEAK, str(memory), str(timeout), *map(str, args)], cwd=REPO,
+                       capture_output=True, text=True, timeout=timeout + 60)
+    assert r.returncode == 0, r.stderr
+    return json.loads(r.stdout.strip().splitlines()[-1])
+
+
+def clean_error(r: dict) -> str:
+    """The one-line error of a run that ended in one (exit 1, no traceback, no internal error)."""
+    assert r["rc"] == 1, r
+    assert "Traceback" not in r["err"] and "internal error" not in r["err"], r["err"][-2000:]
+    lines = [ln for ln in r["err"].splitlines() if ln.strip()]
+    assert lines and lines[-1].startswith("sp: error: "), r["err"][-2000:]
+    return lines[-1]
+
+
+def _sparse(path: Path, size: int, head: bytes = b"") -> Path:
+    """A file of ``size`` bytes: ``head``, then zeros that take no disk (a sparse file)."""
+    path.write_bytes(head)
+    with open(path, "r+b") as f:
+        f.truncate(size)
+    return path
+
+
+# ============================================================================= a 200 MB file
+
+def test_a_200_mb_sp_file_is_refused_before_it_is_read(tmp_path):
+    f = _sparse(tmp_path / "big.sp", 200 * MiB)
+    r = measured(["info", f], memory=1 * GiB, timeout=60)
+    line = clean_error(r)
+    assert "file is 200 MiB; .sp files are read up to 64 MiB" in line
+    assert r["peak_mib"] < 400 and r["wall"] < 30, r
+
+
+@pytest.mark.slow
+def test_a_200_mb_iges_file_of_a_small_model_and_padding_finishes_in_bounded_memory(tmp_path):
+    """A valid IGES file followed by 200 MB of padding: read up to its Terminate section."""
+    f = _sparse(tmp_path / "big.igs", 200 * MiB, (REPO / "tests" / "data" / "iges" / "tree_180.igs").read_bytes())
+    r = measured(["info", f, "--json"], memory=2 * GiB, timeout=120)
+    assert r["rc"] == 0, r["err"][-2000:]
+    assert r["peak_mib"] < 1200, r
+
+
+@pytest.mark.slow
+def test_a_200_mb_obj_file_of_padding_is_a_clean_error(tmp_path):
+    f = _sparse(tmp_path / "big.obj", 200 * MiB, b"v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n")
+    r = measured(["info", f], memory=2 * GiB, timeout=120)
+    assert "big.obj" in clean_error(r)
+    assert r["peak_mib"] < 1200, r
+
+
+@pytest.mark.xfail(strict=True, reason="sp/formats/iges/__init__.py _load: IGES has no size limit (kr.MAX_BYTES "
+                   "has one for .sp): a real 200 MB IGES file (820,000 blocks) is read in 80 s and 3 GiB "
+                   "into 820,000 parts, which no plan then finishes; refuse files over a limit (64 MiB, "
+                   "like .sp) from their size, before reading them, with a SceneError that says so")
+def test_an_iges_file_over_the_size_limit_is_refused_before_it_is_read(tmp_path, monkeypatch):
+    from sp.errors import SceneError
+    from sp.formats import iges
+    f = _sparse(tmp_path / "big.igs", 200 * MiB, (REPO / "tests" / "data" / "iges" / "tree_180.igs").read_bytes())
+
+    def no_reading(self, *a, **k):
+        raise AssertionError(f"{self} was read")
+
+    monkeypatch.setattr(Path, "read_bytes", no_reading)
+    monkeypatch.setattr(Path, "read_text", no_reading)
+    with pytest.raises(SceneError, match="MiB"):
+        iges.read(f)
+
+
+# ============================================================================= deep Boolean trees
+
+def _deep_row(n: int) -> str:
+    """A Boolean tree ``n`` deep: ``n + 1`` distinct unit boxes in a row, united one by one."""
+    items = [f"lexsolid(polygon([line(start({k},0,0),end({k + 1},0,0)),line(start({k + 1},0,0),end({k + 1},1,0)),"
+             f"line(start({k + 1},1,0),end({k},1,0)),line(start({k},1,0),end({k},0,0))]),0,0,1)" for k in range(n + 1)]
+    return "p(" + "union(" * n + items[0] + "".join("," + it + ")" for it in items[1:]) + ").\n"
+
+
+def test_a_deep_boolean_tree_is_planned_in_bounded_memory(tmp_path):
+    """A stand-in of the 100,000-deep tree: 1,000 deep, through the whole of ``sp plan`` (read,
+    mesh, plan, check). ``test_kr.py`` reads and writes 100,000 deep."""
+    f = tmp_path / "deep.sp"
+    f.write_text(_deep_row(1000))
+    r = measured(["-q", "plan", f, "-o", tmp_path / "deep.plan.json"], memory=2 * GiB, timeout=300)
+    assert r["rc"] == 0, r["err"][-2000:]
+    assert r["peak_mib"] < 1500, r
+
+
+@pytest.mark.slow
+def test_a_100000_deep_boolean_tree_is_planned_or_refused(tmp_path):
+    f = tmp_path / "deep.sp"
+    f.write_text(_deep_row(100_000))
+    r = measured(["-q", "plan", f, "-o", tmp_path / "deep.plan.json"], memory=8 * GiB, timeout=1800)
+    assert r["rc"] == 0 or clean_error(r), r
+
+
+# ============================================================================= a polygon of many edges
+
+def _staircase(n: int) -> list[tuple[int, int]]:
+    """A simple polygon of ``2 n + 2`` edges: a staircase of ``n`` steps, closed by two long edges."""
+    pts = []
+    for k in range(n):
+        pts += [(k, k), (k + 1, k)]
+    return pts + [(n, n), (0, n)]
+
+
+def _polygon_scene(pts) -> str:
+    items = ",".join(f"line(start({a[0]!r},{a[1]!r},0),end({b[0]!r},{b[1]!r},0))"
+                     for a, b in zip(pts, pts[1:] + pts[:1]))
+    return f"partlist([p]).\np(lexsolid(c, 0, 0, 1)).\nc(polygon([{items}])).\n"
+
+
+def test_a_polygon_of_many_edges_is_planned_in_bounded_memory(tmp_path):
+    f = tmp_path / "poly.sp"
+    f.write_text(_polygon_scene(_staircase(1000)))
+    r = measured(["-q", "plan", f, "-o", tmp_path / "poly.plan.json"], memory=2 * GiB, timeout=300)
+    assert r["rc"] == 0, r["err"][-2000:]
+
+
+def _pairs_tested(pts) -> int:
+    from sp import geometry as g
+    calls = [0]
+    real = g._edges_conflict
+
+    def counting(*a):
+        calls[0] += 1
+        return real(*a)
+
+    g._edges_conflict = counting
+    try:
+        assert g.polygon_self_intersection(np.array(pts, dtype=float)) is None
+    finally:
+        g._edges_conflict = real
+    return calls[0]
+
+
+@pytest.mark.xfail(strict=True, reason="sp/geometry.py polygon_self_intersection: the grid has sqrt(n) cells a "
+                   "side over the polygon's box, so a polygon whose edges follow a diagonal (a staircase) "
+                   "puts sqrt(n) edges in each of sqrt(n) cells: n^1.5/2 pairs (5e8 and many GiB of the "
+                   "`pairs` set for a million edges), and edges packed in one corner give n^2/2; size the "
+                   "cells from the edges' own lengths (e.g. twice the median edge box) and budget the "
+                   "pairs (a SceneError past, say, 50 n)")
+@pytest.mark.parametrize("pts", [_staircase(2000),
+                                 [(0.0, 0.0)] + [(k / 600, (k % 2) * 1e-3) for k in range(1, 600)] +
+                                 [(1.0, 0.0), (1e6, 0.0), (1e6, 1e6), (0.0, 1e6)]],
+                         ids=["staircase of 4002 edges", "604 edges packed in a corner"])
+def test_the_self_intersection_check_tests_about_linearly_many_pairs(pts):
+    n = len(pts)
+    assert _pairs_tested(pts) <= 20 * n
+
+
+@pytest.mark.slow
+def test_a_polygon_of_a_million_edges_is_read_or_refused(tmp_path):
+    f = tmp_path / "poly.sp"
+    f.write_text(_polygon_scene(_staircase(500_000)))
+    r = measured(["info", f], memory=8 * GiB, timeout=1800)
+    assert r["rc"] == 0 or clean_error(r), r
+
+
+# ============================================================================= many triangles
+
+def sphere_obj(path: Path, triangles: int) -> Path:
+    """A closed UV sphere of about ``triangles`` triangles, as OBJ."""
+    s = int(np.sqrt(triangles / 2))
+    th = np.linspace(0, np.pi, s + 1)[1:-1]
+    ph = np.linspace(0, 2 * np.pi, s, endpoint=False)
+    TH, PH = np.meshgrid(th, ph, indexing="ij")
+    v = np.stack([np.sin(TH) * np.cos(PH), np.sin(TH) * np.sin(PH), np.cos(TH)], -1).reshape(-1, 3)
+    v = np.vstack([v, [[0, 0, 1], [0, 0, -1]]])
+    top, bot = len(v) - 2, len(v) - 1
+    idx = np.arange((s - 1) * s).reshape(s - 1, s)
+    a, b, c, d = idx[:-1], np.roll(idx[:-1], -1, 1), idx[1:], np.roll(idx[1:], -1, 1)
+    f = np.concatenate([np.stack([a, c, b], -1).reshape(-1, 3), np.stack([b, c, d], -1).reshape(-1, 3),
+                        np.stack([np.full(s, top), idx[0], np.roll(idx[0], -1)], -1),
+                        np.stack([np.full(s, bot), np.roll(idx[-1], -1), idx[-1]], -1)])
+    with open(path, "w") as fh:
+        np.savetxt(fh, v, fmt="v %.7f %.7f %.7f")
+        np.savetxt(fh, f + 1, fmt="f %d %d %d")
+    return path
+
+
+def test_a_mesh_of_many_triangles_is_planned_in_bounded_memory(tmp_path):
+    """A stand-in of the ten-million-triangle mesh: 50,000 triangles through ``sp plan``."""
+    f = sphere_obj(tmp_path / "ball.obj", 50_000)
+    r = measured(["-q", "plan", f, "-o", tmp_path / "ball.plan.json"], memory=3 * GiB, timeout=300)
+    assert r["rc"] == 0, r["err"][-2000:]
+    assert r["peak_mib"] < 1500, r
+
+
+@pytest.mark.slow
+def test_a_mesh_of_two_million_triangles_is_planned_in_bounded_memory(tmp_path):
+    """Measured by hand: 1 M triangles 24 s and 2.5 GiB, 2 M 56 s and 4.8 GiB (load, world, plan
+    and check); 10 M: ``sp info`` 139 s, 6.9 GiB and FCL out of memory (see below)."""
+    f = sphere_obj(tmp_path / "ball.obj", 2_000_000)
+    r = measured(["-q", "plan", f, "-o", tmp_path / "ball.plan.json"], memory=8 * GiB, timeout=900)
+    assert r["rc"] == 0 or clean_error(r), r
+
+
+@pytest.mark.xfail(strict=True, reason="sp/world.py World.__init__ and _bvh: the status that FCL's "
+                   "BVHModel.endModel() returns is ignored; when FCL cannot build a part's tree (a mesh of "
+                   "ten million triangles under a memory limit: 'BVH Error! Out of memory for BV array in "
+                   "endModel()!' on stderr) sp goes on with a broken tree, says 'no two parts overlap' and "
+                   "would plan (and check) through that part; raise a SceneError naming the part when "
+                   "beginModel/addSubModel/endModel do not return BVH_OK (0)")
+def test_a_collision_tree_that_fcl_cannot_build_is_an_error(monkeypatch):
+    import fcl
+    import sp
+    from sp.errors import SpError
+    from sp.world import World
+
+    class Failing(fcl.BVHModel):
+        def endModel(self):
+            super().endModel()
+            return -3   # BVH_ERR_BV_MEMORY: what FCL returns when it runs out of memory
+
+    monkeypatch.setattr(fcl, "BVHModel", Failing)
+    with pytest.raises(SpError):
+        World(sp.load(SCENES / "l_slot.sp"))
+
+
+# ============================================================================= reference cycles
+
+def test_a_reference_cycle_in_an_sp_file_is_a_clean_error(tmp_path):
+    f = tmp_path / "cycle.sp"
+    f.write_text("p(union(q, r)).\nq(union(p, r)).\nr(lexsolid(c, 0, 0, 1)).\n"
+                 "c(circarc(center(0, 0, 0), radius(1))).\n")
+    r = measured(["info", f], memory=1 * GiB, timeout=60)
+    assert "reference cycle" in clean_error(r) and "cycle.sp:" in r["err"]
+
+
+def test_a_reference_cycle_in_an_iges_file_is_a_clean_error(tmp_path):
+    sys.path.insert(0, str(REPO / "tests"))
+    from test_iges import build
+    f = tmp_path / "cycle.igs"
+    f.write_text(build([(158, "1.", {"status": "00010000"}), (180, "3,-3,-1,1", {})]))
+    r = measured(["info", f], memory=1 * GiB, timeout=60)
+    assert "contains itself" in clean_error(r)
+
+
+@pytest.mark.slow
+@pytest.mark.xfail(strict=True, reason="sp/reach.py _robot_from_xml: a joint cycle in a URDF loops for ever "
+                   "(see test_reliability.py::test_urdf_joint_cycle_is_an_error_not_a_hang); `sp plan "
+                   "--robot cycle.urdf` hangs with growing memory")
+def test_a_reference_cycle_in_a_urdf_is_a_clean_error(tmp_path):
+    from importlib.util import module_from_spec, spec_from_file_location
+    spec = spec_from_file_location("sp_robustness", REPO / "benchmarks" / "robustness.py")
+    R = sys.modules.setdefault("sp_robustness", module_from_spec(spec))
+    if not hasattr(R, "SMALL_URDF"):
+        spec.loader.exec_module(R)
+    cyc = R.SMALL_URDF.replace('<parent link="base_link"/><child link="upper"/>',
+                               '<parent link="fore"/><child link="upper"/>')
+    f = tmp_path / "cycle.urdf"
+    f.write_text(cyc)
+    r = measured(["plan", BLOCKS, "--robot", f, "-o", tmp_path / "p.json"], memory=2 * GiB, timeout=10)
+    assert "cycle" in clean_error(r)

@@ -1,0 +1,262 @@
+"""The OMPL planners (planners/ompl_se3.py): registration and settings, the scenes they plan alone,
+the re-validation of every path (a simplifier that breaks a path is caught), determinism for the
+same --seed (in one process and in fresh ones), and no OMPL or nanobind noise on the terminal."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from sp import geometry as g
+from sp import heuristics as h
+from sp.errors import PlanningError
+from sp.formats import load
+from sp.plan import check
+from sp.query import RemovalQuery, Status, available_planners, load_planners
+from sp.search import plan
+from sp.world import World
+
+from conftest import REPO, SCENES
+
+pytest.importorskip("ompl")
+pytest.importorskip("fcl")
+
+from planners import ompl_se3  # noqa: E402
+from planners.ompl_se3 import OmplPlanner, Parametrisation, _Space, shortcut  # noqa: E402
+
+OMPL_NAMES = ["ompl-se3", "ompl-r3", "rrt", "rrtconnect", "rrtstar", "informedrrtstar", "sorrtstar",
+              "aorrtc", "bitstar", "fmt", "bfmt", "prm", "prmstar", "kpiece1", "bkpiece1", "lbkpiece1"]
+
+
+def query(world, part, seed=0, time_limit=30.0) -> RemovalQuery:
+    dirs = []
+    for a in h.principal_axes(world.assembly.part(part)):
+        dirs += [a, -a]
+    return RemovalQuery(part, world, tuple(dirs), None, time_limit, seed)
+
+
+def assert_valid_removal(world, part, path):
+    assert np.allclose(path[0], g.IDENTITY)
+    assert world.outside_boundary(part, path[-1])
+    for a, b in zip(path[:-1], path[1:]):
+        assert world.check_motion(part, a, b, resolution=world.resolution / 4).valid
+
+
+# ------------------------------------------------------------------------------------ registry
+
+
+def test_every_planner_is_registered_with_its_name_and_cost():
+    eps = available_planners()
+    for name in ["straight", "axis-path"] + OMPL_NAMES:
+        assert name in eps, name
+    planners = load_planners(OMPL_NAMES)
+    assert [p.name for p in planners] == OMPL_NAMES
+    assert all(p.cost == 100 for p in planners)
+    assert load_planners(["bitstar"])[0].planner == "BITstar"
+    assert load_planners(["ompl-r3"])[0].space == "r3"
+
+
+@pytest.mark.parametrize("settings, message", [
+    ({"rangee": 1.0}, "rangee"),
+    ({"planner": "STRIDE"}, "STRIDE"),
+    ({"space": "se2"}, "space"),
+    ({"stages": ("r3", "r5")}, "r5"),
+    ({"stages": ("r3",), "shares": (1.0, 2.0)}, "shares"),
+])
+def test_unknown_settings_are_errors(settings, message):
+    with pytest.raises(PlanningError, match=message):
+        load_planners(["rrtconnect"], {"rrtconnect": settings})
+
+
+def test_ompl_setters_are_settings():
+    with pytest.raises(PlanningError, match="no setting 'colour'"):
+        OmplPlanner(options={"colour": 1})
+    world = World(load(SCENES / "l_slot.sp"))
+    r = OmplPlanner(planner="RRT", options={"goal_bias": 0.2}, stages=("r3",), shares=(1,)).plan(
+        query(world, "peg_1", time_limit=20.0))
+    assert r.found
+
+
+# ------------------------------------------------------------------------------------ scenes
+
+
+@pytest.mark.parametrize("scene", ["l_slot.sp", "maze.sp"])
+@pytest.mark.parametrize("planner", ["rrtconnect", "ompl-r3"])
+def test_scenes_planned_by_ompl_alone(scene, planner):
+    asm = load(SCENES / scene)
+    p = plan(asm, planners=(planner,), seed=1, time_limit=120, query_time_limit=60)
+    assert p.complete, p.unresolved
+    assert {s.planner for s in p.steps} == {planner}
+    assert check(asm, p).ok
+
+
+def test_rotation_needs_ompl_in_se3():
+    asm = load(SCENES / "rotation_key.sp")
+    p = plan(asm, planners=("straight", "axis-path", "rrtconnect"), seed=0, time_limit=90,
+             query_time_limit=40)
+    assert p.complete, p.unresolved
+    first = p.steps[0]
+    assert first.part == "key_1" and first.planner == "rrtconnect"
+    turn = max(g.quat_angle(q[3:]) for q in first.path)
+    assert turn > np.radians(60)  # the key turned to pass the slot
+    assert check(asm, p).ok
+    assert p.stats["per_part"]["key_1"]["planner"] == "rrtconnect"
+
+
+def test_translation_only_cannot_turn_the_key():
+    world = World(load(SCENES / "rotation_key.sp"))
+    r = ompl_se3.OmplR3Planner().plan(query(world, "key_1", time_limit=2.0))
+    assert r.status is Status.TIMEOUT and r.blockers == {"base_1"} and not r.complete
+
+
+def test_invalid_start_is_reported():
+    from sp import model as m
+    from sp.generators import box
+    asm = m.Assembly((m.Part("a", box((0, 0, 0), (1, 1, 1))), m.Part("b", box((0.5, 0, 0), (1.5, 1, 1)))))
+    world = World(asm, allow_initial_overlap=False)
+    r = OmplPlanner().plan(query(world, "b", time_limit=1.0))
+    assert r.status is Status.INVALID_START and r.blockers == {"a"}
+
+
+# ------------------------------------------------------------------------------------ re-validation
+
+
+def _lslot_paths(world):
+    """A valid path of the peg out of the L-slot (-x, then +y), and a broken one straight up through
+    the wall, as translation states of an R^3 stage."""
+    good = np.array([[0.0, 0, 0], [-6.05, 0, 0], [-6.05, 9.5, 0]])
+    broken = np.array([[0.0, 0, 0], [0.0, 9.5, 0]])
+    return good, broken
+
+
+def test_a_path_the_simplifier_broke_is_caught():
+    import ompl.base as ob
+    import ompl.geometric as og
+    world = World(load(SCENES / "l_slot.sp"))
+    par = Parametrisation.make(world, "peg_1", margin=0.1)
+    space = _Space(ob, par, "r3")
+    good, broken = _lslot_paths(world)
+    planner = OmplPlanner()
+    path, how = planner._finish(world, "peg_1", space, good, broken, float("inf"), ob, og)
+    assert how == "planner" and path is not None
+    assert_valid_removal(world, "peg_1", path)
+
+
+def test_a_broken_path_is_repaired_or_rejected():
+    import ompl.base as ob
+    import ompl.geometric as og
+    world = World(load(SCENES / "l_slot.sp"))
+    par = Parametrisation.make(world, "peg_1", margin=0.1)
+    space = _Space(ob, par, "r3")
+    good, broken = _lslot_paths(world)
+    # the corner cut: from the far end of the leg diagonally into the vertical leg, through the wall
+    cut = np.array([[0.0, 0, 0], [-3.0, 0, 0], [-6.05, 4.0, 0], [-6.05, 9.5, 0]])
+    planner = OmplPlanner()
+    path, how = planner._finish(world, "peg_1", space, cut, None, float("inf"), ob, og)
+    assert how == "repaired"
+    assert_valid_removal(world, "peg_1", path)
+
+    class NoRepair(OmplPlanner):
+        def _reconnect(self, *args, **kw):
+            return None
+
+    path, how = NoRepair()._finish(world, "peg_1", space, broken, broken, float("inf"), ob, og)
+    assert path is None and how == "rejected"
+
+
+def test_a_planner_whose_simplifier_breaks_paths_still_returns_valid_ones():
+    class Breaking(ompl_se3.OmplR3Planner):
+        def _simplify(self, og, si, opath, sp_):
+            coords = super()._simplify(og, si, opath, sp_)
+            return coords[[0, -1]]  # start to end in one move: through the walls
+
+    world = World(load(SCENES / "l_slot.sp"))
+    r = Breaking().plan(query(world, "peg_1", time_limit=30))
+    assert r.found
+    assert r.detail["stages"][-1]["path"] in ("planner", "repaired")
+    assert_valid_removal(world, "peg_1", r.path)
+
+
+def test_shortcut_keeps_every_motion_valid():
+    world = World(load(SCENES / "maze.sp"))
+    r = ompl_se3.OmplR3Planner(simplify=False).plan(query(world, "peg_1", seed=3))
+    assert r.found
+    dense = r.path
+    short = shortcut(world, "peg_1", dense, world.resolution / 4)
+    assert len(short) <= len(dense)
+    assert_valid_removal(world, "peg_1", short)
+
+
+# ------------------------------------------------------------------------------------ determinism
+
+
+def _dump(p) -> str:
+    d = p.to_json()
+    d.pop("stats", None)
+    return json.dumps(d)
+
+
+def test_same_seed_same_plan_in_one_process():
+    """The same seed, the same plan, also after other OMPL queries in the same process (a run that
+    ends on its time limit is not reproducible: the query here has time to spare)."""
+    asm = load(SCENES / "l_slot.sp")
+    kw = dict(planners=("ompl-r3",), time_limit=120, query_time_limit=60, reproducible=True)
+    a = plan(asm, seed=7, **kw)
+    other = plan(asm, seed=8, **kw)
+    b = plan(asm, seed=7, **kw)
+    assert a.complete and b.complete
+    assert _dump(a) == _dump(b)
+    assert _dump(a) != _dump(other)
+
+
+def test_same_seed_same_plan_file_in_fresh_processes(tmp_path):
+    outs = []
+    for k in range(2):
+        out = tmp_path / f"p{k}.json"
+        r = subprocess.run([sys.executable, "-m", "sp.cli", "-q", "plan", str(SCENES / "maze.sp"),
+                            "--planner", "straight,ompl-r3", "--seed", "5", "--reproducible",
+                            "-o", str(out)], cwd=REPO, capture_output=True, text=True, timeout=300)
+        assert r.returncode == 0, r.stderr
+        outs.append(out.read_bytes())
+    assert outs[0] == outs[1]
+
+
+# ------------------------------------------------------------------------------------ noise
+
+
+LIBRARY_USE = """
+import logging, sys
+if len(sys.argv) > 1:
+    logging.basicConfig(level=logging.INFO)
+from sp.formats import load
+from sp.search import plan
+p = plan(load(SCENE), planners=("ompl-r3",), seed=0)
+print("complete", p.complete)
+"""
+
+
+def test_no_ompl_log_or_nanobind_leak_warnings_in_library_use():
+    """A script that plans with OMPL and ends normally (no os._exit): nothing from OMPL or nanobind
+    on stderr, unless logging is turned up."""
+    code = LIBRARY_USE.replace("SCENE", repr(str(SCENES / "l_slot.sp")))
+    r = subprocess.run([sys.executable, "-c", code], cwd=REPO, capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0, r.stderr
+    assert "complete True" in r.stdout
+    assert "leaked" not in r.stderr and "nanobind" not in r.stderr
+    assert "Info:" not in r.stderr and "Warning:" not in r.stderr and "Error:" not in r.stderr
+    # asked for (-v, logging at INFO): OMPL's information is shown
+    r = subprocess.run([sys.executable, "-c", code, "verbose"], cwd=REPO, capture_output=True, text=True,
+                       timeout=300)
+    assert r.returncode == 0 and "Info:" in (r.stderr + r.stdout)
+    assert "leaked" not in r.stderr
+
+
+def test_cli_plan_is_quiet():
+    r = subprocess.run([sys.executable, "-m", "sp.cli", "-q", "plan", str(SCENES / "l_slot.sp"), "--planner",
+                        "ompl-r3", "-o", "/dev/null"], cwd=REPO, capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0, r.stderr
+    assert r.stderr.strip() == "" and r.stdout.strip() == ""
