@@ -17,6 +17,7 @@ demo: $(STAMP)
 	$(BIN)/sp info scenes/blocks_model.sp
 	$(BIN)/sp plan scenes/blocks_model.sp -o out/blocks_model.plan.json
 	$(BIN)/sp check scenes/blocks_model.sp out/blocks_model.plan.json
+	$(BIN)/sp show scenes/blocks_model.sp --plan out/blocks_model.plan.json -o out/blocks_model.plan.html -o out/blocks_model.plan.png
 
 test: $(STAMP)
 	$(BIN)/python -m pytest -q

@@ -694,7 +694,7 @@ def run(seconds: float, seed: int, per_input: float, only=None) -> dict:
                          "seconds": round(dt, 2), "message": o.detail[:160]})
             print(f"hostile {key:9s} {what:45s} {o.kind:10s} {dt:6.2f} s  {o.detail[:100]}", flush=True)
             if o.kind in ("unexpected", "hang", "rejected-unnamed"):
-                data = path.read_bytes()[:2000] if path.stat().st_size < 2 ** 20 else b"(a large file)"
+                data = path.read_bytes()[:20000] if path.stat().st_size < 2 ** 20 else b"(a large file)"
                 _record(failures, key, f"hostile: {what}", o, data)
     finally:
         shutil.rmtree(tmp, ignore_errors=True)
@@ -703,7 +703,7 @@ def run(seconds: float, seed: int, per_input: float, only=None) -> dict:
 
 def _record(failures: list, key: str, kind: str, o: Outcome, data: bytes) -> None:
     """Count a failure under its signature; the first input that caused it is kept (its first
-    2,000 bytes) in the JSON results."""
+    20,000 bytes) in the JSON results."""
     sig = (key, o.kind, o.detail.split(":")[0], o.where)
     for f in failures:
         if f["signature"] == list(sig):
@@ -711,7 +711,7 @@ def _record(failures: list, key: str, kind: str, o: Outcome, data: bytes) -> Non
             return
     failures.append({"signature": list(sig), "reader": key, "kind": kind, "outcome": o.kind,
                      "exception": o.detail, "where": o.where, "count": 1,
-                     "input": data[:2000].decode("utf-8", "backslashreplace")})
+                     "input": data[:20000].decode("utf-8", "backslashreplace")})
 
 
 def markdown(res: dict, env: dict) -> str:

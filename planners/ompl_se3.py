@@ -50,7 +50,7 @@ its inputs and the planner's termination (and on which run finds it: a run that 
 within its time finds the same one again): planners that stop at their first solution (RRTConnect, RRT, KPIECE, and
 the optimising planners, given a cost threshold that any path meets unless ``optimize`` is set) give
 the same path in a fresh process and in one that has planned before. Runs that end on the time
-limit, and PRM (which looks for a solution in a second thread), are not reproducible.
+limit are not reproducible. PRM and PRMstar are refused (see ``_THREADED``).
 
 Log noise. OMPL's own log is silenced unless the ``sp`` logger is at INFO (``sp -v``: OMPL's
 information and warnings) or DEBUG (``-vv``: its debug messages too). nanobind prints "leaked"
@@ -84,6 +84,13 @@ PLANNERS = ("RRT", "RRTConnect", "RRTstar", "InformedRRTstar", "SORRTstar", "AOR
             "FMT", "BFMT", "PRM", "PRMstar", "KPIECE1", "BKPIECE1", "LBKPIECE1")
 _OPTIMIZING = {"RRTstar", "InformedRRTstar", "SORRTstar", "AORRTC", "BITstar", "FMT", "BFMT",
                "PRMstar"}
+
+
+_THREADED = frozenset({"PRM", "PRMstar"})
+"""Planners that sp refuses: their ``solve`` looks for a solution in a second thread, which calls
+sp's Python validity checker while the calling thread holds the GIL inside ``solve`` (ompl 2.0.1's
+bindings do not release it): a deadlock that no time limit or Ctrl-C ends. OMPL's own timed
+termination condition does not avoid it (tried)."""
 
 
 def _ompl():
@@ -359,6 +366,11 @@ class OmplPlanner:
         """Every setting is checked here: a bad one is a PlanningError naming it."""
         if self.planner not in PLANNERS:
             raise PlanningError(f"unknown OMPL planner {self.planner!r}; sp runs {', '.join(PLANNERS)}")
+        if self.planner in _THREADED:
+            raise PlanningError(f"OMPL's {self.planner} cannot run under sp: it searches for a solution in a "
+                                "second thread that calls sp's Python collision checks while solve() holds "
+                                "Python's lock (a deadlock with ompl 2.0.1's bindings); use rrtconnect, "
+                                "bitstar, kpiece1 or another planner of --list-planners")
         if self.space not in ("se3", "r3"):
             raise PlanningError(f"space must be 'se3' or 'r3', not {self.space!r}")
         if self.setup not in ("sp", "plain"):
@@ -547,7 +559,8 @@ class OmplPlanner:
             ss.setOptimizationObjective(obj)
         ss.setup()
         t = time.monotonic()
-        status = ss.solve(ob.PlannerTerminationCondition(lambda: time.monotonic() > stage_deadline))
+        ptc = ob.PlannerTerminationCondition(lambda: time.monotonic() > stage_deadline)
+        status = ss.solve(ptc)
         summary = {"space": kind, "max_rotation_deg": round(math.degrees(angle), 3),
                    "axis": None if axis is None else [float(v) for v in axis],
                    "range": rng, "seconds": round(time.monotonic() - t, 3),

@@ -114,7 +114,7 @@ def _parser() -> argparse.ArgumentParser:
     q.add_argument("--json", action="store_true", help="print the plan JSON to stdout")
     q.add_argument("--units", help="the scene's length unit (mm, cm, m, inch) when it has none")
     q.add_argument("--reproducible", action="store_true",
-                   help="leave measured times out of the plan (the same inputs give the same file)")
+                   help="leave measured times and counters out of the plan (the same inputs give the same file)")
     _robot_arguments(q)
 
     q = add("check", "re-validate a plan independently (exit 0 when every step holds)")
@@ -282,7 +282,14 @@ def _summary(result, ui: UI, out: Path) -> None:
 
 
 def cmd_check(args, ui: UI) -> int:
+    import math
+
+    from .errors import PlanningError
     from .plan import Plan, check
+    for opt in ("resolution", "tolerance"):
+        v = getattr(args, opt)
+        if v is not None and not (math.isfinite(v) and v > 0):
+            raise PlanningError(f"--{opt} must be a positive number, not {v:g}")
     asm = _load(args.scene, args.units)
     p = Plan.load(args.plan)
     rep = check(asm, p, resolution=args.resolution, tolerance=args.tolerance)

@@ -12,6 +12,10 @@ radius, which keeps volumes within about 0.1 % of the exact value.
 ``erosion`` shrinks every material primitive and grows every cavity by that distance: the collision
 world uses meshes eroded by half the contact tolerance, so that parts that touch are a tolerance
 apart and never collide, while a real overlap deeper than the tolerance still does.
+
+Scale: manifold3d's 2-D sections (Clipper2) work on a fixed grid of 1e-8 and within about 2e10, so
+a section much smaller than 1 (or larger than 2^20) is built in a frame scaled by a power of two
+(:func:`_section_scale`) and its solid scaled back: a model meshes the same at any scale.
 """
 
 from __future__ import annotations
@@ -82,9 +86,35 @@ def _curve_radius(curve, normal) -> float:
     return float(np.max(np.linalg.norm(pts - pts.mean(axis=0), axis=1)))
 
 
-def _section(curve, origin, x, y, n, sign: int, offset: float, tess: Tessellation):
-    """The curve's region as a CrossSection in the frame (origin, x, y); outer approximation of the
-    true region for cavities (``sign`` < 0), inner for material; then offset by ``offset``."""
+_SECTION_SIZES = (2.0 ** -4, 2.0 ** 20)
+"""Sections whose size lies in this range are built unscaled (the results of earlier versions)."""
+
+
+def _section_scale(p2, *lengths: float) -> float:
+    """The power of two ``s`` by which a 2-D section (points ``p2`` and offsets of ``lengths``)
+    is divided before manifold3d's CrossSection sees it: 1 for a size within
+    :data:`_SECTION_SIZES`, else the one that brings the size to between 64 and 128. Clipper2
+    rounds to 1e-8 absolute (a tiny section loses its offsets and holes) and refuses values beyond
+    about 2e10; scaling by a power of two is exact."""
+    p2 = np.asarray(p2, dtype=np.float64)
+    size = max([float(np.max(np.abs(p2))) if p2.size else 0.0] + [abs(float(v)) for v in lengths])
+    if not (size > 0 and math.isfinite(size)) or _SECTION_SIZES[0] <= size <= _SECTION_SIZES[1]:
+        return 1.0
+    return math.ldexp(1.0, math.frexp(size)[1] - 7)
+
+
+MAX_SECTION_POINTS = 100_000
+"""The most points of one curve that is meshed. manifold3d's triangulation of a section grows about
+quadratically with its points on a bad shape (a staircase: 0.4 s at 10,000 points, 8 s at 40,000,
+measured), so a polygon of a million edges would take hours; sp's own curves have at most a few
+thousand points."""
+
+
+def _section(curve, origin, x, y, n, sign: int, offset: float, tess: Tessellation, reach: float = 0.0):
+    """The curve's region as a CrossSection in the frame (origin, x, y), divided by the scale ``s``
+    of :func:`_section_scale` (``reach``: a later offset it must allow for), as ``(section, s)``;
+    outer approximation of the true region for cavities (``sign`` < 0), inner for material; then
+    offset by ``offset``."""
     mf = _mf()
     curved = not isinstance(curve, m.Polygon)
     extra = 0.0
@@ -99,13 +129,17 @@ def _section(curve, origin, x, y, n, sign: int, offset: float, tess: Tessellatio
                 extra = max(extra, _chord_gap(pts))
     else:
         pts = curve.points
+    if len(pts) > MAX_SECTION_POINTS:
+        raise SceneError(f"a curve of {len(pts)} points is more than sp meshes ({MAX_SECTION_POINTS}): "
+                         "the triangulation of such a section takes hours; simplify the curve")
     rel = pts - origin
     p2 = np.stack([rel @ x, rel @ y], axis=1)
-    cs = mf.CrossSection([p2], mf.FillRule.NonZero)
     d = (extra if sign < 0 else 0.0) + offset
+    s = _section_scale(p2, d, reach)
+    cs = mf.CrossSection([p2 / s], mf.FillRule.NonZero)
     if d != 0.0:
-        cs = cs.offset(d, mf.JoinType.Miter, 2.0)
-    return cs
+        cs = cs.offset(d / s, mf.JoinType.Miter, 2.0)
+    return cs, s
 
 
 def _chord_gap(pts) -> float:
@@ -141,19 +175,30 @@ def _lexsolid(p: m.LexSolid, sign: int, e: float, tess: Tessellation):
     cos_t = H / float(np.linalg.norm(v))
     if e > 0 and cos_t < 1 - 1e-12:
         # oblique: each side face must move by e, which takes a different in-plane offset per edge
-        cs = _section(p.curve, origin, x, y, n, sign, 0.0, tess)
-        cs = _offset_oblique(cs, v, x, y, e if sign > 0 else -e)
+        cs, s = _section(p.curve, origin, x, y, n, sign, 0.0, tess, reach=e / cos_t)
+        cs = _offset_oblique(cs, v, x, y, (e if sign > 0 else -e) / s)
     else:
-        cs = _section(p.curve, origin, x, y, n, sign, -e if sign > 0 else e, tess)
+        cs, s = _section(p.curve, origin, x, y, n, sign, -e if sign > 0 else e, tess)
     if cs.is_empty():
         return mf.Manifold()
     z0, z1 = (e, H - e) if sign > 0 else (-e, H + e)
     if z1 <= z0:
         return mf.Manifold()
-    solid = mf.Manifold.extrude(cs, z1 - z0)
-    # local (u, w, z) -> origin + u x + w y + (z + z0) v / H
-    M = _affine((x, y, v / H), origin + z0 * v / H)
-    return solid.transform(M)
+    solid = mf.Manifold.extrude(cs, (z1 - z0) / s)
+    # local (u, w, z) -> origin + s (u x + w y + z v / H) + z0 v / H
+    M = _affine((s * x, s * y, s * (v / H)), origin + z0 * v / H)
+    return _placed(solid, M, s)
+
+
+def _placed(solid, M, s: float):
+    """``solid``, built in a frame scaled down by ``s``, transformed by ``M`` (which scales it back):
+    with the tolerance it would have had if built at full size (manifold3d keeps a solid's
+    tolerance through a transform, and a tolerance of the scaled frame would merge the small
+    features of a tiny part, or split hairs on a huge one)."""
+    out = solid.transform(M)
+    if s != 1.0:
+        out = out.set_tolerance(solid.get_tolerance() * s)
+    return out
 
 
 def _offset_oblique(cs, v, x, y, e: float):
@@ -213,9 +258,10 @@ def _curve_origin(curve) -> np.ndarray:
 
 
 def _revolve(profile_2d_fn, a0, d, u, start: float, end: float, full: bool, rmax: float, sign: int,
-             e: float, tess: Tessellation):
-    """Revolve a profile (a function of the offset giving a CrossSection in (r, h)) about the axis
-    through ``a0`` along ``d``; ``u`` is the direction of angle 0."""
+             e: float, tess: Tessellation, s: float = 1.0):
+    """Revolve a profile (a function of the offset giving a CrossSection in (r, h) divided by the
+    scale ``s``, see :func:`_section_scale`) about the axis through ``a0`` along ``d``; ``u`` is
+    the direction of angle 0."""
     mf = _mf()
     cs = profile_2d_fn(-e if sign > 0 else e)
     if cs.is_empty():
@@ -223,7 +269,7 @@ def _revolve(profile_2d_fn, a0, d, u, start: float, end: float, full: bool, rmax
     # chords per turn: the sagitta at the largest radius stays within chord_rel of the radius and of
     # the profile's own width (a thin ring far from its axis needs more chords than its radius says)
     b = cs.bounds()
-    width = max(min(float(b[2] - b[0]), float(b[3] - b[1])), 1e-12 * rmax)
+    width = max(min(float(b[2] - b[0]) * s, float(b[3] - b[1]) * s), 1e-12 * rmax)
     k = tess.segments(rmax, scale=min(rmax, width))
     if cs.is_empty():
         return mf.Manifold()
@@ -241,20 +287,21 @@ def _revolve(profile_2d_fn, a0, d, u, start: float, end: float, full: bool, rmax
         return mf.Manifold()
     if full:
         solid = mf.Manifold.revolve(cs, k, 360.0)
-        return solid.transform(_affine((u, w, d), a0))
+        return _placed(solid, _affine((s * u, s * w, s * d), a0), s)
     if end < start:
         start = end
     deg = math.degrees(span)
     solid = mf.Manifold.revolve(cs, segs, deg)
     # rotate so that angle 0 of the revolve is the start angle
-    c, s = math.cos(start), math.sin(start)
-    u0 = c * u + s * w
+    ca, sa = math.cos(start), math.sin(start)
+    u0 = ca * u + sa * w
     w0 = np.cross(d, u0)
-    solid = solid.transform(_affine((u0, w0, d), a0))
+    solid = _placed(solid, _affine((s * u0, s * w0, s * d), a0), s)
     if e <= 0 or sign == 0:
         return solid
-    big = 4 * (rmax + abs(e) + 1.0)
+    big = 4 * (rmax + abs(e) + s)
     hlo, hhi = _profile_h_range(cs)
+    hlo, hhi = hlo * s, hhi * s
     u1 = math.cos(start + span) * u + math.sin(start + span) * w
     if sign > 0:
         # cut away a slab of half-width e around each end half-plane and a rod of radius e on the axis
@@ -269,8 +316,8 @@ def _revolve(profile_2d_fn, a0, d, u, start: float, end: float, full: bool, rmax
     # cavity: add a prism of thickness 2e around each end face
     for ue in (u0, u1):
         nrm = np.cross(d, ue)
-        prism = mf.Manifold.extrude(cs, 2 * e)
-        prism = prism.transform(_affine((ue, d, nrm), a0 - e * nrm))
+        prism = mf.Manifold.extrude(cs, 2 * e / s)
+        prism = _placed(prism, _affine((s * ue, s * d, s * nrm), a0 - e * nrm), s)
         solid = solid + prism
     return solid
 
@@ -292,30 +339,29 @@ def _revsolid(p: m.RevSolid, sign: int, e: float, tess: Tessellation):
         u = -u
     rel_all = g.curve_loop(p.curve, nrm, 64)
     rmax = float(np.max(np.abs((rel_all - a0) @ u))) or 1.0
+    curve = p.curve
+    curved = not isinstance(curve, m.Polygon)
+    extra = 0.0
+    if curved:
+        r = _curve_radius(curve, nrm)
+        kk = tess.segments(r)
+        cp = g.curve_loop(curve, nrm, kk)
+        if sign < 0:
+            extra = tess.sagitta(r, kk) + 1e-12 * r
+    else:
+        cp = curve.points
+    rel = cp - a0
+    p2 = np.stack([rel @ u, rel @ d], axis=1)
+    s = _section_scale(p2, e + extra)
 
     def profile(off):
-        curve = p.curve
-        curved = not isinstance(curve, m.Polygon)
-        extra = 0.0
-        if curved:
-            r = _curve_radius(curve, nrm)
-            kk = tess.segments(r)
-            cp = g.curve_loop(curve, nrm, kk)
-            if sign < 0:
-                extra = tess.sagitta(r, kk) + 1e-12 * r
-        else:
-            cp = curve.points
-        rel = cp - a0
-        p2 = np.stack([rel @ u, rel @ d], axis=1)
-        cs = mf.CrossSection([p2], mf.FillRule.NonZero)
+        cs = mf.CrossSection([p2 / s], mf.FillRule.NonZero)
         dd = off + (extra if sign < 0 else -0.0)
-        if curved and sign > 0:
-            pass  # inscribed chords are inside a convex-outward boundary already
         if dd != 0.0:
-            cs = cs.offset(dd, mf.JoinType.Miter, 2.0)
+            cs = cs.offset(dd / s, mf.JoinType.Miter, 2.0)
         return cs
 
-    return _revolve(profile, a0, d, u, p.start_angle, p.end_angle, p.full_turn, rmax, sign, e, tess)
+    return _revolve(profile, a0, d, u, p.start_angle, p.end_angle, p.full_turn, rmax, sign, e, tess, s)
 
 
 def _axis_frame(axis):
@@ -329,19 +375,21 @@ def _profile_revolve(points_rh, a0, axis, sign, e, tess, curved_r=None):
     mf = _mf()
     x, y, d = _axis_frame(axis)
     rmax = float(np.max(points_rh[:, 0])) or 1.0
+    extra = 0.0
+    if curved_r is not None and sign < 0:
+        kk = tess.segments(curved_r)
+        extra = tess.sagitta(curved_r, kk)
+    rh = np.asarray(points_rh, dtype=np.float64)
+    s = _section_scale(rh, e + extra)
 
     def profile(off):
-        cs = mf.CrossSection([np.asarray(points_rh, dtype=np.float64)], mf.FillRule.NonZero)
-        extra = 0.0
-        if curved_r is not None and sign < 0:
-            kk = tess.segments(curved_r)
-            extra = tess.sagitta(curved_r, kk)
+        cs = mf.CrossSection([rh / s], mf.FillRule.NonZero)
         dd = off + extra
         if dd != 0.0:
-            cs = cs.offset(dd, mf.JoinType.Miter, 2.0)
+            cs = cs.offset(dd / s, mf.JoinType.Miter, 2.0)
         return cs
 
-    return _revolve(profile, a0, d, x, 0.0, 0.0, True, rmax, sign, e, tess)
+    return _revolve(profile, a0, d, x, 0.0, 0.0, True, rmax, sign, e, tess, s)
 
 
 def _primitive(p, sign: int, e: float, tess: Tessellation):
@@ -364,16 +412,17 @@ def _primitive(p, sign: int, e: float, tess: Tessellation):
         sec = np.array([[0.0, 0.0], [sx, 0.0], [p.top_x, sz], [0.0, sz]])
         if p.top_x <= 0:
             sec = np.array([[0.0, 0.0], [sx, 0.0], [0.0, sz]])
-        cs = mf.CrossSection([sec], mf.FillRule.NonZero)
         s = e if sign > 0 else -e
+        k = _section_scale(sec, s)
+        cs = mf.CrossSection([sec / k], mf.FillRule.NonZero)
         if s:
-            cs = cs.offset(-s, mf.JoinType.Miter, 2.0)
+            cs = cs.offset(-s / k, mf.JoinType.Miter, 2.0)
         if cs.is_empty() or sy - 2 * s <= 0:
             return mf.Manifold()
-        solid = mf.Manifold.extrude(cs, sy - 2 * s)
+        solid = mf.Manifold.extrude(cs, (sy - 2 * s) / k)
         # local (a, b, c) with section in (a = x, b = z), extrusion c along y
-        # section in (x, z), extruded along -y from y = sy - s: a right-handed map
-        return solid.transform(_affine((x, z, -y), p.corner + (sy - s) * y))
+        # section in (x, z), extruded along -y from y = sy - s: a right-handed map (scaled by k)
+        return _placed(solid, _affine((k * x, k * z, -k * y), p.corner + (sy - s) * y), k)
     if isinstance(p, m.Cylinder):
         rh = np.array([[0.0, 0.0], [p.radius, 0.0], [p.radius, p.height], [0.0, p.height]])
         return _profile_revolve(rh, p.center, p.axis, sign, e, tess)
@@ -413,7 +462,9 @@ def _primitive(p, sign: int, e: float, tess: Tessellation):
         if k_s <= 0:
             return mf.Manifold()
         M = _affine((x * L[0] * k_s, y * L[1] * k_s, z * L[2] * k_s), p.center)
-        return ball.transform(M)
+        size = float(L.max()) * k_s  # the unit ball scaled: its tolerance too, outside normal sizes
+        normal = _SECTION_SIZES[0] <= size <= _SECTION_SIZES[1]
+        return _placed(ball, M, 1.0 if normal else size)
     raise SceneError(f"not a solid: {type(p).__name__}")
 
 
@@ -485,6 +536,12 @@ def solid_manifold(node, *, erosion: float = 0.0, tess: Tessellation = DEFAULT_T
             except ValueError as ex:
                 raise SceneError(f"cannot mesh {type(n).__name__}: {ex}", entity=getattr(n, "name", None)) \
                     from None
+            except RuntimeError as ex:
+                # manifold3d's own checks (Clipper2's "Values exceed permitted range"): no entity, so
+                # that part_manifold names the part
+                name = getattr(n, "name", None)
+                raise SceneError(f"cannot mesh {type(n).__name__}{f' {name!r}' if name else ''}: {ex}") \
+                    from None
     result = out[(id(node), 1)]
     if result.status() != mf.Error.NoError:
         raise SceneError(f"CSG failed: {result.status()}")
@@ -503,7 +560,14 @@ def part_manifold(part: m.Part, *, erosion: float = 0.0, tess: Tessellation = DE
     if hit is not None and hit[0] is part:
         return hit[1]
     if part.solid is not None:
-        man = solid_manifold(part.solid, erosion=erosion, tess=tess)
+        try:
+            man = solid_manifold(part.solid, erosion=erosion, tess=tess)
+        except RuntimeError as ex:  # manifold3d's own checks, in a Boolean operation
+            raise SceneError(f"cannot mesh the part: {ex}", entity=part.name) from None
+        except SceneError as ex:
+            if ex.entity is not None or ex.path is not None:
+                raise
+            raise SceneError(ex.message, entity=part.name) from None
     else:
         man = _mesh_manifold(part, erosion)
     if len(_CACHE) >= _CACHE_MAX:

@@ -242,12 +242,20 @@ class Plan:
                 raise bad(f"unresolved entry {k + 1}: needs 'part' or 'parts' (one of them)")
             _keys(u, ("reason",), ("part", "parts", "blocked_by", "tried"), f"unresolved entry {k + 1}", bad)
             parts = u.get("parts") if "parts" in u else [u.get("part")]
-            if not isinstance(parts, list) or not all(isinstance(x, str) for x in parts):
+            if not _is_names(parts, empty=False):
                 raise bad(f"unresolved entry {k + 1}: 'part' or 'parts' must name parts")
-            unres.append(Unresolved(tuple(parts), u["reason"], tuple(u.get("blocked_by") or ()),
-                                    tuple(u.get("tried") or ())))
+            lists = {}
+            for key in ("blocked_by", "tried"):
+                v = u.get(key)
+                if v is not None and not _is_names(v):
+                    raise bad(f"unresolved entry {k + 1}: {key!r} must be a list of "
+                              f"{'part names' if key == 'blocked_by' else 'strings'}")
+                lists[key] = tuple(v or ())
+            unres.append(Unresolved(tuple(parts), u["reason"], lists["blocked_by"], lists["tried"]))
         target = d.get("target")
         if isinstance(target, list):
+            if not _is_names(target, empty=False):
+                raise bad("'target' must be a part name, a list of names, or null")
             target = tuple(target)
         stats = d["stats"]
         if not isinstance(stats, dict) or not all(_is_num(stats.get(k)) for k in ("seconds", "collision_checks")):
@@ -256,6 +264,8 @@ class Plan:
             raise bad("'target' must be a part name, a list of names, or null")
         if d["scene"] is not None and not isinstance(d["scene"], str):
             raise bad("'scene' must be a string or null")
+        if d.get("units") is not None and not isinstance(d["units"], str):
+            raise bad("'units' must be a string or null")
         return Plan(op, tuple(steps), float(tol), boundary, d["complete"], tuple(unres),
                     d.get("scene"), target, stats, d.get("units"))
 
@@ -343,6 +353,11 @@ def _is_vec(v, n) -> bool:
     return isinstance(v, list) and len(v) == n and all(_is_num(x) for x in v)
 
 
+def _is_names(v, *, empty: bool = True) -> bool:
+    """A JSON list of strings (part names, or the planners' labels of what they tried)."""
+    return isinstance(v, list) and (empty or bool(v)) and all(isinstance(x, str) for x in v)
+
+
 # ------------------------------------------------------------------------------------ checking
 
 
@@ -360,8 +375,32 @@ class CheckReport:
         return self.ok
 
 
+MAX_SEGMENT_SAMPLES = 10 ** 7
+"""The most poses :func:`check` samples along one path segment. A segment that needs more (some
+thousand diagonals of the model at the check's resolution; a plan of sp's own needs a few
+thousand) is reported as a problem and not sampled: checking it would take hours or forever."""
+
+FAR = 1e6
+"""How far, in units of the scene's size (its diagonal or its distance from the origin, whichever is
+larger), a pose's translation may reach. A removal ends just outside the boundary (about one
+diagonal away); a translation a million times farther is no motion of this scene, and nearer the
+float64 range it overflows (squared lengths of 1e155 and more are infinite)."""
+
+
+def _positive(x, what: str) -> float:
+    """``x`` as a float when it is a positive finite number; else PlanningError."""
+    from .errors import PlanningError
+    try:
+        v = float(x)
+    except (TypeError, ValueError):
+        v = math.nan
+    if isinstance(x, bool) or not (math.isfinite(v) and v > 0):
+        raise PlanningError(f"check: the {what} must be a positive number, not {x!r}")
+    return v
+
+
 def check(assembly, plan: Plan, *, resolution: float | None = None, tolerance: float | None = None,
-          robot_checker=None) -> CheckReport:
+          robot_checker=None, on_verified=None) -> CheckReport:
     """Re-validate ``plan`` against ``assembly`` from the geometry alone.
 
     A fresh collision world is built (nothing of the planner's state is reused), at a resolution
@@ -372,12 +411,21 @@ def check(assembly, plan: Plan, *, resolution: float | None = None, tolerance: f
     the boundary (insertions the reverse); the boundary encloses the model; along every path the
     moving part overlaps no present part by more than the tolerance; robot joint values, where
     present, reproduce the grasp (``robot_checker``, see :mod:`sp.reach`).
+
+    ``tolerance`` and ``resolution``, when given, must be positive (PlanningError otherwise). A pose
+    farther from the scene than :data:`FAR` times its size, or a segment that needs more than
+    :data:`MAX_SEGMENT_SAMPLES` samples, is a problem of its step (which is then not swept).
+    ``on_verified``, when given, is called with ``k`` each time steps ``1..k`` are found to hold
+    with no problem so far (a caller interrupted during the check knows how far it got).
     """
     from .world import World
 
     from .mesh import Tessellation
     problems: list[str] = []
-    tol = float(tolerance) if tolerance is not None else plan.tolerance
+    if resolution is not None:
+        resolution = _positive(resolution, "resolution")
+    tol = _positive(tolerance, "tolerance") if tolerance is not None else \
+        _positive(plan.tolerance, "plan's tolerance")
     diag = _model_diagonal(assembly)
     capped = tolerance is None and tol > 1e-2 * diag
     if capped:
@@ -392,6 +440,8 @@ def check(assembly, plan: Plan, *, resolution: float | None = None, tolerance: f
                   resolution=resolution, resolution_scale=0.25)
     res = world.resolution
     names = set(assembly.names)
+    far = FAR * max(world.bounds.diagonal, float(np.max(np.abs(np.concatenate(
+        [world.bounds.lo, world.bounds.hi])))))
 
     def prob(msg):
         problems.append(msg)
@@ -426,6 +476,12 @@ def check(assembly, plan: Plan, *, resolution: float | None = None, tolerance: f
         if ops == "assembly" and s.action != "insert":
             prob(f"{where}: an assembly only inserts parts")
         path = np.asarray(s.path, dtype=float)
+        # poses far outside the scene (1e300 overflows the lengths) are not swept
+        reach = float(np.max(np.abs(path[:, :3]))) if np.all(np.isfinite(path)) else math.inf
+        sane = reach <= far
+        if not sane:
+            prob(f"{where}: a pose of its path is {reach:.4g} from the origin, more than {far:.4g} "
+                 f"({FAR:.0e} times the scene's size); not checked")
         ident_ok = lambda p: np.allclose(p[:3], 0, atol=1e-9 * world.bounds.diagonal) and \
             g.quat_angle(p[3:7]) < 1e-9
         if s.action == "remove":
@@ -451,15 +507,15 @@ def check(assembly, plan: Plan, *, resolution: float | None = None, tolerance: f
                 inserted_once[p] = inserted_once.get(p, 0) + 1
             start, end = path[-1], path[0]
         outer = end
-        for p in s.parts:
+        for p in s.parts if sane else ():
             if not world.outside_boundary(p, outer):
                 prob(f"{where}: the path's far end leaves {p} inside the boundary")
         # collision along the path against the parts present during the step
         others = present - set(s.parts)
         world.set_present(others)
-        for p in s.parts:
+        for p in s.parts if sane else ():
             blockers = set()
-            for a, b in zip(path[:-1], path[1:]):
+            for j, (a, b) in enumerate(zip(path[:-1], path[1:]), 1):
                 if np.allclose(a[3:7], b[3:7], atol=1e-12) and g.quat_angle(a[3:7]) < 1e-12:
                     dvec = b[:3] - a[:3]
                     dist = float(np.linalg.norm(dvec))
@@ -469,6 +525,12 @@ def check(assembly, plan: Plan, *, resolution: float | None = None, tolerance: f
                         sw = world.sweep(p, dvec / dist, dist, resolution=resolution)
                         blockers |= sw.blockers
                         continue
+                # the finest resolution check_motion may use: an upper bound of its samples
+                n = world.segment_length(p, a, b) / res
+                if not n <= MAX_SEGMENT_SAMPLES:
+                    prob(f"{where}: segment {j} of the path needs {n:.3g} samples at resolution "
+                         f"{res:.4g} (more than {MAX_SEGMENT_SAMPLES:.0e}); not checked")
+                    continue
                 mc = world.check_motion(p, a, b, collect=True, resolution=resolution)
                 blockers |= mc.blockers
             # the assembled pose itself
@@ -480,13 +542,15 @@ def check(assembly, plan: Plan, *, resolution: float | None = None, tolerance: f
             present -= set(s.parts)
         else:
             present |= set(s.parts)
-        if s.robot is not None and robot_checker is not None:
+        if sane and s.robot is not None and robot_checker is not None:
             for msg in robot_checker(assembly, plan, s, world):
                 prob(f"{where}: {msg}")
-        elif s.robot is not None and s.robot.get("joints") is not None:
+        elif sane and s.robot is not None and s.robot.get("joints") is not None:
             from .reach import check_step_robot  # noqa: F401  (imports torch only when needed)
             for msg in check_step_robot(assembly, plan, s, world):
                 prob(f"{where}: {msg}")
+        if on_verified is not None and not problems:
+            on_verified(k)
 
     twice = [p for p, c in removed_once.items() if c > 1]
     if twice:

@@ -328,13 +328,21 @@ def _find(name_or_path, dirs, suffix: str, what: str) -> Path:
 def _robot_from_xml(root, path: Path, name: str) -> Robot:
     if root.tag != "robot":
         raise ValueError("not a URDF (the root element is not <robot>)")
-    links = {ln.get("name"): ln for ln in root.findall("link")}
+    links = {}
+    for i, ln in enumerate(root.findall("link"), 1):
+        lname = ln.get("name")
+        if not lname:
+            raise ValueError(f"<link> number {i} has no name")
+        links[lname] = ln
     joints = root.findall("joint")
     by_child = {}
     for j in joints:
         par, ch = j.find("parent"), j.find("child")
         if par is None or ch is None:
             raise ValueError(f"joint {j.get('name')!r} needs <parent> and <child>")
+        for role, el in (("parent", par), ("child", ch)):
+            if el.get("link") not in links:
+                raise ValueError(f"joint {j.get('name')!r}: its {role} {el.get('link')!r} is not a <link>")
         by_child[ch.get("link")] = j
     roots = [n for n in links if n not in by_child]
     if len(roots) != 1:
@@ -349,10 +357,16 @@ def _robot_from_xml(root, path: Path, name: str) -> Robot:
     # the serial chain from the root to the tool link
     path_joints = []
     cur = tool_link
+    seen = {cur: 0}  # the links walked so far, child to parent, and their order
     while cur in by_child:
         j = by_child[cur]
         path_joints.append(j)
         cur = j.find("parent").get("link")
+        if cur in seen:  # a link that is its own ancestor: the walk would never end
+            loop = [ln for ln, k in seen.items() if k >= seen[cur]] + [cur]
+            raise ValueError(f"a cycle of joints: link {cur!r} is its own ancestor "
+                             f"({' -> '.join(reversed(loop))}, parent to child)")
+        seen[cur] = len(seen)
     path_joints.reverse()
     base = roots[0]
     frame_root = Frame(base, link=Link(base), joint=Joint(dtype=DTYPE))

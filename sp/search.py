@@ -28,7 +28,7 @@ import numpy as np
 
 from . import geometry as g
 from . import heuristics as h
-from .errors import PlanningError
+from .errors import PlanInterrupted, PlanningError
 from .model import Assembly
 from .plan import Plan, Step, Unresolved
 from .query import DEFAULT_CHAIN, RemovalQuery, RemovalResult, Status, load_planners
@@ -78,8 +78,10 @@ class PlanOptions:
     """Re-validate the plan with :func:`sp.plan.check` before returning it; a plan that fails is an
     error (the CLI turns this on)."""
     reproducible: bool = False
-    """Leave measured times out of ``stats`` (written as 0.0, with ``"reproducible": true``) so
-    that the same scene, options and seed give the same plan file byte for byte."""
+    """Leave measurements out of ``stats`` (times written as 0.0 and the collision-check counters
+    as 0, with ``"reproducible": true``) so that the same scene, options and seed give the same plan
+    file byte for byte. The counters are measurements where a sampling planner's stage ends on its
+    share of the time: how much it checked by then depends on the machine."""
 
 
 def plan(assembly: Assembly, *, progress=None, planner_objects=None, **options) -> Plan:
@@ -122,22 +124,62 @@ def plan(assembly: Assembly, *, progress=None, planner_objects=None, **options) 
     try:
         result = s.run(targets)
     except KeyboardInterrupt:
-        from .errors import PlanInterrupted
         partial = s.partial()
         if opts.check:
-            _self_check(assembly, partial)
+            _self_check(assembly, partial, s.tried)
         raise PlanInterrupted(partial) from None
     if opts.check:
-        _self_check(assembly, result)
+        _self_check(assembly, result, s.tried)
     return result
 
 
-def _self_check(assembly, result) -> None:
+def _self_check(assembly, result: Plan, tried: dict | None = None) -> None:
+    """Check ``result`` independently (:func:`sp.plan.check`); a plan that fails is a
+    PlanningError. A Ctrl-C during the check raises PlanInterrupted with the part of the plan that
+    the check had verified (:func:`_verified_part`), so that what is written still passes
+    ``sp check``."""
     from .plan import check
-    rep = check(assembly, result)
+    verified = [0]
+
+    def on_verified(k: int) -> None:
+        verified[0] = k
+
+    try:
+        rep = check(assembly, result, on_verified=on_verified)
+    except KeyboardInterrupt:
+        raise PlanInterrupted(_verified_part(assembly, result, verified[0], tried or {})) from None
     if not rep.ok:
         raise PlanningError("the plan failed its own independent check; it was not written:\n  "
                             + "\n  ".join(rep.problems))
+
+
+def _verified_part(assembly, result: Plan, k: int, tried: dict) -> Plan:
+    """The part of ``result`` whose first ``k`` steps :func:`sp.plan.check` verified, as a plan
+    marked incomplete, the parts it no longer handles unresolved (``"timeout"``, as after any
+    interruption).
+
+    A disassembly keeps its first ``k`` steps and a repair the removals among them (a partial
+    repair puts nothing back, as :meth:`_Search.partial` does). An assembly keeps its steps only
+    when all were verified: its check inserts parts from the core outwards, and a partial assembly
+    (plan-format.md, ``sp check``) starts from its unresolved parts, all present, so no shorter
+    prefix of it can be written. With every step verified, the plan is kept whole (the check was
+    interrupted in its last, bookkeeping part)."""
+    from dataclasses import replace
+    steps = tuple(result.steps)
+    if k >= len(steps):
+        return replace(result, complete=False)
+    if result.operation == "disassembly":
+        keep = steps[:k]
+    elif result.operation == "repair":
+        keep = tuple(st for st in steps[:k] if st.action == "remove")
+    else:
+        keep = ()
+    handled = {p for st in keep for p in st.parts}
+    unresolved = [u for u in result.unresolved if not handled & set(u.parts)]
+    listed = {p for u in unresolved for p in u.parts}
+    unresolved += [Unresolved((p,), "timeout", (), tuple(tried.get(p, ())))
+                   for p in assembly.names if p not in handled and p not in listed]
+    return replace(result, steps=keep, unresolved=tuple(unresolved), complete=False)
 
 
 class _Search:
@@ -672,6 +714,10 @@ class _Search:
         if self.opts.reproducible:
             stats["seconds"] = 0.0
             stats["reproducible"] = True
+            # how much a sampling planner checked before its time (share) ran out depends on the
+            # machine's speed and load, so the work counters are measurements too
+            for key in ("collision_checks", "pair_tests", "motion_checks"):
+                stats[key] = 0
             if "reach" in stats:
                 stats["reach"]["seconds"] = 0.0
         plan = Plan(op if op != "assembly" else "disassembly", tuple(steps), w.tolerance,

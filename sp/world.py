@@ -24,6 +24,7 @@ import numpy as np
 
 from . import geometry as g
 from . import model as m
+from .errors import SceneError
 from .mesh import Tessellation, part_mesh
 
 __all__ = ["World", "MotionCheck", "Sweep", "Counters", "default_tolerance"]
@@ -74,6 +75,29 @@ class Sweep:
     checks: int
     first_hit: dict = field(default_factory=dict)
     """For each blocker, the distance at which it was first hit."""
+
+
+def _build_bvh(fcl, v: np.ndarray, f: np.ndarray, name: str, source: str | None = None):
+    """FCL's bounding-volume tree of a part's mesh; a :class:`SceneError` naming the part when FCL
+    cannot build it (out of memory, bad data: a step that does not return ``BVH_OK``), rather than a
+    broken tree that finds no contact."""
+    geom = fcl.BVHModel()
+    step, why = "beginModel", None
+    try:
+        ret = geom.beginModel(len(v), len(f))
+        if ret == 0:
+            step = "addSubModel"  # python-fcl returns True for BVH_OK here and raises otherwise
+            ret = geom.addSubModel(v, f)
+            if ret is True or (not isinstance(ret, bool) and ret == 0):
+                step = "endModel"
+                ret = geom.endModel()
+    except (MemoryError, ValueError) as e:
+        ret, why = None, f"{type(e).__name__}: {e}"
+    if why is not None or ret != 0:
+        raise SceneError(f"FCL cannot build the collision tree of its mesh ({len(f)} triangles): "
+                         f"{step}() " + (f"failed ({why})" if why else f"returned {ret!r}, not BVH_OK"),
+                         path=source, entity=name)
+    return geom
 
 
 class World:
@@ -141,10 +165,7 @@ class World:
                 v = np.array([c, c, c])
                 f = np.array([[0, 1, 2]], dtype=np.int32)
             self._vert.append(v)
-            geom = fcl.BVHModel()
-            geom.beginModel(len(v), len(f))
-            geom.addSubModel(v, f)
-            geom.endModel()
+            geom = _build_bvh(fcl, v, f, p.name, assembly.source)
             self._static.append(fcl.CollisionObject(geom, fcl.Transform()))
             self._moving.append(fcl.CollisionObject(geom, fcl.Transform()))
             lo.append(v.min(axis=0))
@@ -187,11 +208,7 @@ class World:
         if len(f) == 0:
             v = np.zeros((3, 3))
             f = np.array([[0, 1, 2]], dtype=np.int32)
-        geom = fcl.BVHModel()
-        geom.beginModel(len(v), len(f))
-        geom.addSubModel(v, f)
-        geom.endModel()
-        return geom
+        return _build_bvh(fcl, v, f, part.name, self.assembly.source)
 
     def _make_allowances(self, max_allowance: float) -> None:
         fcl = self._fcl
@@ -215,9 +232,12 @@ class World:
 
             lo, hi = 0.0, self.tolerance
             ok, ga, gb = apart(hi)
-            while not ok and hi < cap:
-                lo, hi = hi, min(cap, 2 * hi)
-                ok, ga, gb = apart(hi)
+            if not ok and cap > hi and not apart(cap)[0]:
+                ok = False   # hopeless: one try at the cap instead of doubling up to it
+            else:
+                while not ok and hi < cap:
+                    lo, hi = hi, min(cap, 2 * hi)
+                    ok, ga, gb = apart(hi)
             if not ok:
                 log.warning("parts %s and %s overlap by more than %.3g in the assembled state; "
                             "raise --tolerance or fix the scene", a, b, cap)

@@ -1,12 +1,14 @@
 """Determinism (issue 8): the same scene, options and ``--seed`` give the same plan, byte for byte.
 
-``sp plan --reproducible`` writes the measured times of ``stats`` as 0.0 (and ``"reproducible":
-true``), so that two runs give the same file. Each case runs ``sp plan --seed 3 --time-limit 6`` three
-times (no case comes near the limit but the xfail), in separate processes with different
-``PYTHONHASHSEED`` (hash order must never leak into a plan): twice with
-``--reproducible`` (the files must be equal byte for byte) and once without (the file must differ
-from those only in the timing fields: ``stats.seconds``, ``stats.per_part.<part>.seconds`` and the
-``stats.reproducible`` flag itself).
+``sp plan --reproducible`` writes the measurements of ``stats`` as 0 (the times, and the
+collision-check counters, which depend on how far a time-limited planner stage got), with
+``"reproducible": true``, so that two runs give the same file. Each case runs ``sp plan --seed 3
+--time-limit 6`` three times, in separate processes with different ``PYTHONHASHSEED`` (hash order
+must never leak into a plan): twice with ``--reproducible`` (the files must be equal byte for byte)
+and once without (the file must differ from those only in the measured fields:
+``stats.seconds``, ``stats.per_part.<part>.seconds``, the counters and the ``stats.reproducible``
+flag itself). The rotation key's R^3 stage cannot solve it and ends on its share of the time: the
+path found afterwards must still be the same.
 """
 
 from __future__ import annotations
@@ -54,7 +56,8 @@ def differing_fields(a: dict, b: dict) -> set[str]:
 
 def _timing(field: str) -> bool:
     parts = field.split(".")
-    return (field in ("stats.seconds", "stats.reproducible")
+    return (field in ("stats.seconds", "stats.reproducible", "stats.collision_checks", "stats.pair_tests",
+                      "stats.motion_checks")
             or (len(parts) == 4 and parts[:2] == ["stats", "per_part"] and parts[3] == "seconds"))
 
 
@@ -83,17 +86,7 @@ def runs(case: str, tmp_path_factory):
         scene, chain = CASES[case]
         _RUNS[case] = three_runs(tmp_path_factory.mktemp("det"), scene, chain)
     return _RUNS[case]
-_OMPL_STAGES = pytest.mark.xfail(strict=True, reason=(
-    "planners/ompl_se3.py OmplPlanner.plan: a stage that does not solve (here the R^3 stage: the key "
-    "must turn) ends on its share of the time, so how many validity checks it made depends on the "
-    "machine's speed and load, and stats.collision_checks / pair_tests differ from run to run (the "
-    "path itself is the same): --reproducible files differ. Give stages a budget of validity checks "
-    "(deterministic) instead of seconds, or leave the counters of time-limited stages out of a "
-    "reproducible plan"))
-
-
-@pytest.mark.parametrize("case", [pytest.param(c, marks=_OMPL_STAGES) if c == "rrtconnect, rotation key" else c
-                                  for c in CASES])
+@pytest.mark.parametrize("case", list(CASES))
 def test_same_inputs_same_plan_byte_for_byte(case, tmp_path_factory):
     a, b, c = runs(case, tmp_path_factory)
     assert a == b, sorted(differing_fields(json.loads(a), json.loads(b)))

@@ -372,8 +372,9 @@ ALL_PARTS = [(p, n) for p in scenes(SCENES) + scenes(DATA) for n in kr.read(p).n
 def test_envelope_encloses_the_mesh(path, name):
     part = kr.read(path).part(name)
     env, bounds = g.part_envelope(part), mesh.part_mesh(part).bounds
-    # manifold3d's cross-sections (Clipper2) round coordinates to about 1e-9 of their size
-    slack = 1e-9 * max(1.0, float(np.max(np.abs([env.lo, env.hi]))))
+    # manifold3d's cross-sections (Clipper2) round coordinates to a grid of 1e-8 (sp.mesh scales
+    # sections outside sizes 1/16 .. 2^20 into that range): half a cell, and the revolution of it
+    slack = 1e-8 * max(1.0, float(np.max(np.abs([env.lo, env.hi]))))
     assert np.all(env.lo <= bounds[0] + slack) and np.all(bounds[1] <= env.hi + slack)
     if not any(isinstance(n, (m.Intersection, m.Difference)) for n in m.walk(part.solid)):
         # without intersections and differences the envelope is the true box: tight up to the chords

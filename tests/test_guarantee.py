@@ -2,7 +2,7 @@
 
 - A property test over randomly generated assemblies (bolted assemblies, straight or oblique; rings
   on closed bars, which cannot come apart; bolted grids) and the example scenes, with planner
-  chains that include ``axis-path`` and OMPL planners under a short time limit, for disassembly,
+  chains that include ``follow``, ``axis-path`` and OMPL planners under a short time limit, for disassembly,
   assembly and repair: the plan that ``sp.search.plan(..., check=True)`` returns passes
   :func:`sp.plan.check`, and so does the plan read back from the JSON it writes.
 - The same through the command for a few scenes: ``sp plan`` then ``sp check`` exits 0.
@@ -34,7 +34,7 @@ COMMON = dict(deadline=None, derandomize=True, database=None,
 FAST = settings(max_examples=5, **COMMON)
 SLOW = settings(max_examples=80, **COMMON)
 
-_SCENES = {name: sp.load(SCENES / f"{name}.sp") for name in ("l_slot", "maze", "rotation_key")}
+_SCENES = {name: sp.load(SCENES / f"{name}.sp") for name in ("l_slot", "maze", "rotation_key", "bent_rod")}
 
 assemblies = st.one_of(
     st.builds(lambda seed, oblique: ("bolted", G.bolted_assembly(seed, oblique=oblique, max_plates=2, max_bolts=2)),
@@ -46,7 +46,7 @@ assemblies = st.one_of(
 )
 CHAINS = [("straight",), ("straight", "axis-path"), ("straight", "rrtconnect"), ("straight", "ompl-r3"),
           ("straight", "axis-path", "rrtconnect"), ("straight", "axis-path", "kpiece1"),
-          ("straight", "bitstar")]
+          ("straight", "bitstar"), ("straight", "follow"), ("straight", "follow", "axis-path", "rrtconnect")]
 
 
 def _assert_written_plan_passes(asm, p) -> None:
@@ -84,6 +84,9 @@ def _guarantee(named, chain, op, pick, time_limit=2.0):
        pick=st.integers(0, 100))
 @example(named=("l_slot", _SCENES["l_slot"]), chain=("straight", "axis-path", "rrtconnect"), op="disassembly", pick=0)
 @example(named=("rotation_key", _SCENES["rotation_key"]), chain=("straight", "rrtconnect"), op="assembly", pick=0)
+@example(named=("bent_rod", _SCENES["bent_rod"]), chain=("straight", "follow"), op="repair", pick=1)
+@example(named=("ring", G.ring_on_closed_bar(clearance=0.25, pairs=1, free_blocks=0)), chain=("straight", "follow"),
+         op="disassembly", pick=0)
 def test_every_plan_sp_returns_passes_the_check(named, chain, op, pick):
     _guarantee(named, chain, op, pick)
 

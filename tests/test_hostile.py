@@ -80,13 +80,13 @@ def test_a_200_mb_sp_file_is_refused_before_it_is_read(tmp_path):
     assert r["peak_mib"] < 400 and r["wall"] < 30, r
 
 
-@pytest.mark.slow
-def test_a_200_mb_iges_file_of_a_small_model_and_padding_finishes_in_bounded_memory(tmp_path):
-    """A valid IGES file followed by 200 MB of padding: read up to its Terminate section."""
+def test_a_200_mb_iges_file_is_refused_by_the_command_in_bounded_memory(tmp_path):
+    """A valid IGES file followed by 200 MB of padding: refused from its size (like .sp)."""
     f = _sparse(tmp_path / "big.igs", 200 * MiB, (REPO / "tests" / "data" / "iges" / "tree_180.igs").read_bytes())
-    r = measured(["info", f, "--json"], memory=2 * GiB, timeout=120)
-    assert r["rc"] == 0, r["err"][-2000:]
-    assert r["peak_mib"] < 1200, r
+    r = measured(["info", f, "--json"], memory=1 * GiB, timeout=60)
+    line = clean_error(r)
+    assert "big.igs" in line and "file is 200 MiB; IGES files are read up to 64 MiB" in line
+    assert r["peak_mib"] < 400 and r["wall"] < 30, r
 
 
 @pytest.mark.slow
@@ -97,10 +97,6 @@ def test_a_200_mb_obj_file_of_padding_is_a_clean_error(tmp_path):
     assert r["peak_mib"] < 1200, r
 
 
-@pytest.mark.xfail(strict=True, reason="sp/formats/iges/__init__.py _load: IGES has no size limit (kr.MAX_BYTES "
-                   "has one for .sp): a real 200 MB IGES file (820,000 blocks) is read in 80 s and 3 GiB "
-                   "into 820,000 parts, which no plan then finishes; refuse files over a limit (64 MiB, "
-                   "like .sp) from their size, before reading them, with a SceneError that says so")
 def test_an_iges_file_over_the_size_limit_is_refused_before_it_is_read(tmp_path, monkeypatch):
     from sp.errors import SceneError
     from sp.formats import iges
@@ -182,12 +178,6 @@ def _pairs_tested(pts) -> int:
     return calls[0]
 
 
-@pytest.mark.xfail(strict=True, reason="sp/geometry.py polygon_self_intersection: the grid has sqrt(n) cells a "
-                   "side over the polygon's box, so a polygon whose edges follow a diagonal (a staircase) "
-                   "puts sqrt(n) edges in each of sqrt(n) cells: n^1.5/2 pairs (5e8 and many GiB of the "
-                   "`pairs` set for a million edges), and edges packed in one corner give n^2/2; size the "
-                   "cells from the edges' own lengths (e.g. twice the median edge box) and budget the "
-                   "pairs (a SceneError past, say, 50 n)")
 @pytest.mark.parametrize("pts", [_staircase(2000),
                                  [(0.0, 0.0)] + [(k / 600, (k % 2) * 1e-3) for k in range(1, 600)] +
                                  [(1.0, 0.0), (1e6, 0.0), (1e6, 1e6), (0.0, 1e6)]],
@@ -244,12 +234,6 @@ def test_a_mesh_of_two_million_triangles_is_planned_in_bounded_memory(tmp_path):
     assert r["rc"] == 0 or clean_error(r), r
 
 
-@pytest.mark.xfail(strict=True, reason="sp/world.py World.__init__ and _bvh: the status that FCL's "
-                   "BVHModel.endModel() returns is ignored; when FCL cannot build a part's tree (a mesh of "
-                   "ten million triangles under a memory limit: 'BVH Error! Out of memory for BV array in "
-                   "endModel()!' on stderr) sp goes on with a broken tree, says 'no two parts overlap' and "
-                   "would plan (and check) through that part; raise a SceneError naming the part when "
-                   "beginModel/addSubModel/endModel do not return BVH_OK (0)")
 def test_a_collision_tree_that_fcl_cannot_build_is_an_error(monkeypatch):
     import fcl
     import sp
@@ -286,9 +270,6 @@ def test_a_reference_cycle_in_an_iges_file_is_a_clean_error(tmp_path):
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(strict=True, reason="sp/reach.py _robot_from_xml: a joint cycle in a URDF loops for ever "
-                   "(see test_reliability.py::test_urdf_joint_cycle_is_an_error_not_a_hang); `sp plan "
-                   "--robot cycle.urdf` hangs with growing memory")
 def test_a_reference_cycle_in_a_urdf_is_a_clean_error(tmp_path):
     from importlib.util import module_from_spec, spec_from_file_location
     spec = spec_from_file_location("sp_robustness", REPO / "benchmarks" / "robustness.py")

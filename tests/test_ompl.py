@@ -29,7 +29,8 @@ from planners import ompl_se3  # noqa: E402
 from planners.ompl_se3 import OmplPlanner, Parametrisation, _Space, shortcut  # noqa: E402
 
 OMPL_NAMES = ["ompl-se3", "ompl-r3", "rrt", "rrtconnect", "rrtstar", "informedrrtstar", "sorrtstar",
-              "aorrtc", "bitstar", "fmt", "bfmt", "prm", "prmstar", "kpiece1", "bkpiece1", "lbkpiece1"]
+              "aorrtc", "bitstar", "fmt", "bfmt", "kpiece1", "bkpiece1", "lbkpiece1"]
+REFUSED = ["prm", "prmstar"]   # their solve() calls Python from a second thread: a deadlock
 
 
 def query(world, part, seed=0, time_limit=30.0) -> RemovalQuery:
@@ -58,6 +59,13 @@ def test_every_planner_is_registered_with_its_name_and_cost():
     assert all(p.cost == 100 for p in planners)
     assert load_planners(["bitstar"])[0].planner == "BITstar"
     assert load_planners(["ompl-r3"])[0].space == "r3"
+
+
+@pytest.mark.parametrize("name", REFUSED)
+def test_prm_is_registered_but_refused_with_the_reason(name):
+    assert name in available_planners()
+    with pytest.raises(PlanningError, match="second thread"):
+        load_planners([name])
 
 
 @pytest.mark.parametrize("settings, message", [

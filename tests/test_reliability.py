@@ -182,11 +182,6 @@ _MANIFEST_BUGS = {
 }
 
 
-@pytest.mark.xfail(strict=True, reason="sp/formats/meshdir.py read_manifest/_parse_manifest/_manifest_pose: "
-                   "TypeError for a non-list 'attributes' (a string is split into one-letter attributes) "
-                   "and an unhashable 'units'; RecursionError for deeply nested TOML/JSON; "
-                   "UnicodeDecodeError for JSON that is not UTF-8; ValueError (geometry.unit) for a "
-                   "quaternion whose norm overflows")
 @pytest.mark.parametrize("case", list(_MANIFEST_BUGS), ids=list(_MANIFEST_BUGS))
 def test_manifest_bugs_are_scene_errors(case, tmp_path):
     text, name = _MANIFEST_BUGS[case]
@@ -196,9 +191,6 @@ def test_manifest_bugs_are_scene_errors(case, tmp_path):
         sp.load(f)
 
 
-@pytest.mark.xfail(strict=True, reason="sp/formats/meshdir.py read_manifest: an 'attributes' string is "
-                   "iterated character by character (attributes = \"fastener\" gives f, a, s, t, ...) "
-                   "instead of being refused or read as one attribute")
 def test_manifest_attributes_string_is_not_split_into_letters(tmp_path):
     _box_folder(tmp_path)
     f = _write(tmp_path, "scene.toml", '[[parts]]\nmesh = "box.obj"\nattributes = "fastener"\n')
@@ -209,9 +201,6 @@ def test_manifest_attributes_string_is_not_split_into_letters(tmp_path):
     assert [a.name for a in asm.parts[0].attributes] == ["fastener"]
 
 
-@pytest.mark.xfail(strict=True, reason="sp/formats/meshdir.py repair: coordinates near the float64 range "
-                   "overflow: 1e150 gives OverflowError (size ** 3 in the volume test), 1e200 a TypeError "
-                   "from trimesh; should be a SceneError that says the coordinates are too large")
 @pytest.mark.parametrize("scale", [1e150, 1e200], ids=["1e150", "1e200"])
 def test_mesh_with_huge_coordinates_is_a_scene_error(scale, tmp_path):
     v = R._BOX_V
@@ -233,21 +222,12 @@ TRUNCATED_PLY = ("ply\nformat ascii 1.0\nelement vertex 8\nproperty float x\npro
 the benchmark's mutations made it."""
 
 
-@pytest.mark.xfail(strict=True, reason="sp/formats/meshdir.py repair: a PLY file cut short (fewer vertex and "
-                   "face lines than its header declares) is parsed by trimesh into arrays that make "
-                   "trimesh.Trimesh(process=True) in _repair raise TypeError ('bitwise_and' on floats); "
-                   "load_mesh should check the parsed arrays (integer faces, (n, 3) finite vertices) and "
-                   "repair() wrap trimesh's processing errors in a SceneError")
 def test_a_truncated_ply_is_a_scene_error(tmp_path):
     f = _write(tmp_path, "cut.ply", TRUNCATED_PLY)
     with pytest.raises(SceneError, match=r"cut\.ply"):
         sp.load(f)
 
 
-@pytest.mark.xfail(strict=True, reason="sp/formats/meshdir.py load_mesh: the manifest's scale and pose are "
-                   "applied after repair() checked the coordinates, so scale = 1e308 with a translation of "
-                   "1e308 loads a mesh of infinite vertices; check the placed vertices (finite, not too "
-                   "large) after scaling and posing")
 def test_manifest_scale_is_checked_before_it_is_applied(tmp_path):
     """A scale that makes the coordinates infinite must not load as a mesh of infinities."""
     _box_folder(tmp_path)
@@ -259,9 +239,6 @@ def test_manifest_scale_is_checked_before_it_is_applied(tmp_path):
     assert np.all(np.isfinite(asm.parts[0].mesh.vertices))
 
 
-@pytest.mark.xfail(strict=True, reason="sp/reach.py _robot_from_xml: a cycle of joints (a link that is its "
-                   "own ancestor) loops for ever in `while cur in by_child` (the chain grows without "
-                   "bound); should be a RobotError naming the cycle")
 def test_urdf_joint_cycle_is_an_error_not_a_hang(tmp_path):
     pytest.importorskip("torch")
     from sp.errors import RobotError
@@ -280,9 +257,6 @@ _URDF_BUGS = {
 }
 
 
-@pytest.mark.xfail(strict=True, reason="sp/reach.py _robot_from_xml: a joint whose parent or child is not a "
-                   "<link> gives KeyError (links[ln]); a <link> without a name gives KeyError: None (in "
-                   "Robot.__init__'s frame index); both should be RobotError naming the joint or link")
 @pytest.mark.parametrize("case", list(_URDF_BUGS), ids=list(_URDF_BUGS))
 def test_urdf_with_undefined_links_is_a_robot_error(case, tmp_path):
     pytest.importorskip("torch")
@@ -308,11 +282,6 @@ def small_plan():
     return R._plan_scene()
 
 
-@pytest.mark.xfail(strict=True, reason="sp/plan.py Plan.from_json: 'blocked_by'/'tried' that are not lists "
-                   "of names (tuple(5): TypeError; a string is split into letters) and a 'target' list "
-                   "whose items are not names (unhashable in check) get through; sp/plan.py check: a pose at 1e308 gives ValueError from "
-                   "geometry.unit (the motion's length overflows) and poses at +-1e300 a ValueError 'cannot convert float NaN to "
-                   "integer' in World.check_motion; all should be PlanError (bound the coordinates) or a problem")
 @pytest.mark.parametrize("case", list(_PLAN_BUGS), ids=list(_PLAN_BUGS))
 def test_plan_bugs_are_plan_errors_or_problems(case, small_plan):
     asm, valid = small_plan
@@ -325,10 +294,6 @@ def test_plan_bugs_are_plan_errors_or_problems(case, small_plan):
     assert not check(asm, p).ok
 
 
-@pytest.mark.xfail(strict=True, reason="sp/plan.py check: a segment 1e12 long that does not start at the "
-                   "assembled pose is checked at the fine resolution with collect=True: 10^14 samples, a "
-                   "hang; check should refuse a segment that needs more than a bounded number of samples "
-                   "(a problem line) or Plan.from_json should bound the coordinates")
 def test_check_of_a_plan_with_an_absurdly_long_segment_ends(small_plan):
     asm, valid = small_plan
     d = json.loads(json.dumps(valid))
@@ -339,10 +304,6 @@ def test_check_of_a_plan_with_an_absurdly_long_segment_ends(small_plan):
     assert not rep.ok
 
 
-@pytest.mark.xfail(strict=True, reason="sp/cli.py cmd_check / sp/plan.py check: `sp check --tolerance -1` "
-                   "reaches World's ValueError and prints 'sp: internal error ... please report it'; "
-                   "check() should raise PlanError (or PlanningError) for a non-positive tolerance or "
-                   "resolution, and also refuses --resolution <= 0 (now accepted: 'at resolution -1')")
 @pytest.mark.parametrize("opt", [("--tolerance", "-1"), ("--resolution", "-1")], ids=["tolerance", "resolution"])
 def test_check_refuses_bad_options_in_one_line(opt, tmp_path, capsys, small_plan):
     asm, valid = small_plan
@@ -393,9 +354,6 @@ def test_random_bytes_as_mesh_files_give_only_scene_errors(data, suffix, tmp_pat
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(strict=True, reason="sp/formats/meshdir.py repair: extreme coordinates (1e150 .. 1e308) "
-                   "give OverflowError / TypeError instead of a SceneError (see "
-                   "test_mesh_with_huge_coordinates_is_a_scene_error)")
 @settings(max_examples=200, phases=NO_SHRINK, **PROPERTY)
 @given(rng=st.randoms(use_true_random=False), suffix=st.sampled_from([".obj", ".off", ".ply", ".stl"]))
 def test_mesh_files_with_extreme_numbers_give_only_scene_errors(rng, suffix, tmp_path_factory):
@@ -435,9 +393,6 @@ def test_manifest_text_mutations_give_only_scene_errors(rng, as_json, tmp_path_f
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(strict=True, reason="sp/formats/meshdir.py read_manifest: values of the wrong JSON type "
-                   "(attributes a number, units a list or table) give TypeError (see "
-                   "test_manifest_bugs_are_scene_errors)")
 @settings(max_examples=150, phases=NO_SHRINK, **PROPERTY)
 @given(rng=st.randoms(use_true_random=False), as_json=st.booleans())
 def test_mutated_manifests_of_any_types_give_only_scene_errors(rng, as_json, tmp_path_factory):
@@ -517,8 +472,6 @@ def test_plan_text_mutations_give_only_plan_errors_or_reports(rng, small_plan, t
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(strict=True, reason="sp/plan.py Plan.from_json: values of the wrong JSON type in "
-                   "'unresolved' and 'target' give TypeError (see test_plan_bugs_are_plan_errors_or_problems)")
 @settings(max_examples=150, phases=NO_SHRINK, **PROPERTY)
 @given(rng=st.randoms(use_true_random=False))
 def test_mutated_plans_of_any_types_give_only_plan_errors_or_reports(rng, small_plan, tmp_path_factory):
@@ -678,20 +631,12 @@ def test_the_blocks_model_at_tiny_and_huge_scales_plans_and_checks(s):
     assert p.complete and [x.part for x in p.steps] == [x.part for x in ref.steps]
 
 
-@pytest.mark.xfail(strict=True, reason="sp/mesh.py _section: manifold3d's CrossSection (Clipper2) rounds to "
-                   "1e-8 absolute, so below a model size of about 1e-4 the erosion (half the tolerance) is "
-                   "lost and touching parts overlap: the blocks model at 1e-5 or 1e-6 has 14-16 false "
-                   "overlapping pairs (and allowances, and warnings); fix: mesh in a frame scaled to unit size")
 def test_tiny_scale_does_not_create_false_interference():
     from sp.world import World
     w = World(_scaled(sp.load(BLOCKS), 1e-6), allow_initial_overlap=False)
     assert w.overlapping_pairs() == []
 
 
-@pytest.mark.xfail(strict=True, reason="sp/mesh.py _section: the same absolute 1e-8 rounding of manifold3d's "
-                   "CrossSection: at 1e-9 the blocks model's base meshes as a plain box (its holes are "
-                   "gone, volume 2.3 times the true one), and at 1e10 Clipper2's range is exceeded "
-                   "(RuntimeError 'Values exceed permitted range', not a SceneError)")
 @pytest.mark.parametrize("s", [1e-9, 1e10], ids=["1e-9", "1e10"])
 def test_mesh_volume_is_right_at_extreme_scales(s):
     from sp.mesh import mesh_volume
@@ -738,7 +683,7 @@ def _ring(tmp_path: Path, **kw) -> Path:
 TIME_LIMIT = 1.0
 PLANNER_CHAINS = ["straight", "straight,axis-path", "straight,rrtconnect", "straight,ompl-r3",
                   "straight,kpiece1", "straight,rrtstar", "straight,bitstar", "straight,axis-path,rrtconnect"]
-"""In-process chains (every OMPL planner but PRM was measured by hand; PRM deadlocks: below)."""
+"""In-process chains (every OMPL planner but PRM was measured by hand; sp refuses PRM: below)."""
 
 
 @pytest.mark.parametrize("chain", PLANNER_CHAINS)
@@ -773,10 +718,6 @@ def test_time_limit_from_the_command_writes_an_incomplete_plan_and_exits_2(tmp_p
     assert sp_cmd("check", scene, out).returncode == 0
 
 
-@pytest.mark.xfail(strict=True, reason="planners/ompl_se3.py: PRM and PRMstar look for a solution in a second "
-                   "thread that calls the Python validity checker while the main thread, holding the GIL, "
-                   "waits in ss.solve(): a deadlock. `sp plan --planner straight,prm --time-limit 2` never "
-                   "ends and ignores Ctrl-C; refuse PRM/PRMstar (PlanningError) or drop their entry points")
 def test_prm_honours_the_time_limit(tmp_path):
     scene = _ring(tmp_path)
     try:
@@ -874,11 +815,6 @@ def test_an_interruption_gives_a_checked_partial_plan(op):
     assert rep.ok, rep.problems
 
 
-@pytest.mark.xfail(strict=True, reason="sp/search.py plan: a Ctrl-C during the final self-check (after the "
-                   "search, before the plan is written; 8 s of a 300-part grid's 18 s) escapes as a bare "
-                   "KeyboardInterrupt: `sp plan` prints 'sp: interrupted' and writes nothing, losing the "
-                   "plan it found; it should raise PlanInterrupted with the steps found so far (or the "
-                   "prefix of them the check had verified)")
 def test_an_interruption_during_the_final_check_still_gives_the_partial_plan(monkeypatch):
     import sp.plan as P
     real = P.check
@@ -896,6 +832,35 @@ def test_an_interruption_during_the_final_check_still_gives_the_partial_plan(mon
             plan(_small_bolted(), check=True)
     except KeyboardInterrupt:  # what happens now: pytest must not take it for the user's Ctrl-C
         pytest.fail("a bare KeyboardInterrupt came out of sp.search.plan")
+
+
+def test_an_interruption_after_some_steps_were_checked_keeps_the_checked_prefix(monkeypatch):
+    """Ctrl-C during the self-check once 3 steps are verified: the partial plan is those 3 steps,
+    marked incomplete, and it passes an independent check."""
+    import sp.plan as P
+    real = P.check
+    calls = {"n": 0}
+
+    def check_interrupted_after_three(*a, **k):
+        calls["n"] += 1
+        if calls["n"] > 1:
+            return real(*a, **k)
+        inner = k.get("on_verified")
+
+        def on_verified(n):
+            if inner is not None:
+                inner(n)
+            if n >= 3:
+                raise KeyboardInterrupt
+        return real(*a, **{**k, "on_verified": on_verified})
+
+    monkeypatch.setattr(P, "check", check_interrupted_after_three)
+    asm = _small_bolted()
+    with pytest.raises(PlanInterrupted) as e:
+        plan(asm, check=True)
+    partial = e.value.plan
+    assert not partial.complete and len(partial.steps) == 3
+    assert real(asm, Plan.loads(partial.dumps())).ok
 
 
 def test_a_failed_write_never_leaves_half_a_plan(tmp_path, monkeypatch):

@@ -643,7 +643,10 @@ class _Builder:
             raise self.err(f"polygon is not planar (a point is {off:.3g} off its plane)", t, fact)
         x, y, _ = g.plane_frame(n)
         p2 = np.stack([(pts - pts[0]) @ x, (pts - pts[0]) @ y], axis=1)
-        hit = g.polygon_self_intersection(p2, self.tol)
+        try:
+            hit = g.polygon_self_intersection(p2, self.tol)
+        except SceneError as e:
+            raise self.err(e.message, t, fact) from None
         if hit is not None:
             i, j = hit
             raise self.err(f"polygon intersects itself (lines {i + 1} and {j + 1})", t, fact)
@@ -926,7 +929,10 @@ class _Builder:
         """A composite curve (sampled) must not cross itself."""
         x, y, _ = g.plane_frame(n)
         rel = pts - pts[0]
-        hit = g.polygon_self_intersection(np.stack([rel @ x, rel @ y], axis=1), self.tol)
+        try:
+            hit = g.polygon_self_intersection(np.stack([rel @ x, rel @ y], axis=1), self.tol)
+        except SceneError as e:
+            raise self.curve_err(e.message, curve, user) from None
         if hit is not None:
             raise self.curve_err("composite curve intersects itself", curve, user)
 

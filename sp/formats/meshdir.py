@@ -25,13 +25,14 @@ from __future__ import annotations
 import json
 import logging
 import math
+import reprlib
 from pathlib import Path
 
 import numpy as np
 
 from .. import geometry as g
 from .. import model as m
-from ..errors import SceneError
+from ..errors import SceneError, SpError
 
 __all__ = ["read", "read_manifest", "read_folder", "load_mesh", "write_manifest", "import_ata",
            "MESH_SUFFIXES", "MANIFEST_NAMES", "MANIFEST_EXAMPLE"]
@@ -59,6 +60,24 @@ attributes = ["fastener", "tool(socket_10)"]
 
 _PART_KEYS = {"name", "mesh", "translation", "euler_xyz", "quaternion", "pose", "scale", "attributes"}
 _TOP_KEYS = {"format", "units", "parts", "source", "notes"}
+
+_MAX_COORDINATE = 1e50
+"""The largest vertex coordinate (absolute value) a mesh may have, in the file and once placed:
+trimesh's volume and moment integrals take up to the fifth power of the coordinates, which must
+stay within float64."""
+
+_PLACE_PRECISION = 1e-6
+"""How far (relative to the mesh's size) a vertex may move through float64 rounding when the mesh
+is scaled and posed; beyond it the mesh has lost its shape (a tiny part posed very far away)."""
+
+_brief_repr = reprlib.Repr()
+_brief_repr.maxlevel, _brief_repr.maxlist, _brief_repr.maxtuple, _brief_repr.maxdict = 3, 8, 8, 4
+_brief_repr.maxstring, _brief_repr.maxother, _brief_repr.maxlong = 60, 60, 40
+
+
+def _brief(v) -> str:
+    """``repr(v)`` cut short (depth, length), for error messages about manifest values."""
+    return _brief_repr.repr(v)
 
 
 # ------------------------------------------------------------------------------------ entry
@@ -124,6 +143,9 @@ def read_manifest(path) -> m.Assembly:
     if fmt != "sp-meshes":
         raise SceneError(f"format is {fmt!r}, expected 'sp-meshes'", path=str(path))
     units = doc.get("units")
+    if units is not None and not isinstance(units, str):
+        raise SceneError(f"'units' must be one of {', '.join(m.UNIT_METRES)} (a string), not {_brief(units)}",
+                         path=str(path))
     if units is not None and units not in m.UNIT_METRES:
         raise SceneError(f"unknown unit {units!r}; use one of {', '.join(m.UNIT_METRES)}", path=str(path))
     entries = doc.get("parts")
@@ -154,25 +176,45 @@ def read_manifest(path) -> m.Assembly:
         seen.add(name)
         pose = _manifest_pose(e, path, name)
         scale = e.get("scale", 1.0)
-        if not isinstance(scale, (int, float)) or not scale > 0 or not math.isfinite(scale):
-            raise SceneError(f"'scale' must be a positive number, not {scale!r}", path=str(path),
+        try:
+            scale_ok = isinstance(scale, (int, float)) and scale > 0 and math.isfinite(scale)
+        except OverflowError:  # an integer beyond float64
+            scale_ok = False
+        if not scale_ok:
+            raise SceneError(f"'scale' must be a positive number, not {_brief(scale)}", path=str(path),
                              entity=name)
-        attrs = tuple(_attribute(a, path, name) for a in e.get("attributes", ()))
+        attrs = e.get("attributes", [])
+        if not isinstance(attrs, list):
+            raise SceneError("'attributes' must be a list of strings such as [\"fastener\", "
+                             f"\"tool(socket_10)\"], not {_brief(attrs)}", path=str(path), entity=name)
+        attrs = tuple(_attribute(a, path, name) for a in attrs)
         if not mesh_path.is_file():
             raise SceneError(f"mesh file {e['mesh']!r} not found (looked for {mesh_path})",
                              path=str(path), entity=name)
-        mesh = load_mesh(mesh_path, pose=pose, scale=float(scale))
-        parts.append(m.Part(name, mesh=mesh, attributes=attrs))
+        v, f = _load_repaired(mesh_path)
+        v = _place(v, scale=float(scale), pose=pose, path=str(path), entity=name,
+                   how=f"'scale' {float(scale)!r} and the part's pose" if "scale" in e else "the part's pose")
+        parts.append(m.Part(name, mesh=m.MeshData(v, f, source=str(mesh_path)), attributes=attrs))
     return m.Assembly(tuple(parts), units, source=str(path))
 
 
 def _parse_manifest(path: Path):
-    text = path.read_bytes()
+    try:
+        text = path.read_bytes()
+    except OSError as e:
+        raise SceneError(f"cannot read the manifest: {e.strerror or e}", path=str(path)) from None
     if path.suffix.lower() == ".json":
         try:
-            return json.loads(text)
+            return json.loads(text)  # UTF-8, or UTF-16/32 (json detects which)
         except json.JSONDecodeError as e:
             raise SceneError(f"bad JSON: {e.msg}", path=str(path), line=e.lineno, column=e.colno) from None
+        except UnicodeDecodeError as e:
+            raise SceneError(f"a manifest must be UTF-8 text (byte {e.start} is not {e.encoding}: "
+                             f"{e.reason})", path=str(path)) from None
+        except RecursionError:
+            raise SceneError("bad JSON: arrays or objects nested too deeply", path=str(path)) from None
+        except ValueError as e:  # e.g. an integer of more than 4300 digits
+            raise SceneError(f"bad JSON: {str(e).split(';')[0]}", path=str(path)) from None
     import tomllib
     try:
         return tomllib.loads(text.decode("utf-8"))
@@ -180,16 +222,31 @@ def _parse_manifest(path: Path):
         raise SceneError("a manifest must be UTF-8 text", path=str(path)) from None
     except tomllib.TOMLDecodeError as e:
         raise SceneError(f"bad TOML: {e}", path=str(path)) from None
+    except RecursionError:
+        raise SceneError("bad TOML: arrays or tables nested too deeply", path=str(path)) from None
+    except ValueError as e:  # e.g. an integer of more than 4300 digits
+        raise SceneError(f"bad TOML: {str(e).split(';')[0]}", path=str(path)) from None
 
 
 def _vector(v, n: int, what: str, path: Path, name: str) -> np.ndarray:
     try:
         a = np.asarray(v, dtype=np.float64)
-    except (TypeError, ValueError):
+    except (TypeError, ValueError, OverflowError, RecursionError):
         a = None
     if a is None or a.shape != (n,) or not np.all(np.isfinite(a)):
-        raise SceneError(f"'{what}' must be {n} finite numbers, not {v!r}", path=str(path), entity=name)
+        raise SceneError(f"'{what}' must be {n} finite numbers, not {_brief(v)}", path=str(path), entity=name)
     return a
+
+
+def _quaternion(q: np.ndarray, what: str, zero: str, path: Path, name: str) -> np.ndarray:
+    with np.errstate(over="ignore"):
+        n = float(np.linalg.norm(q))
+    if not math.isfinite(n):
+        raise SceneError(f"'{what}' is too large (its norm overflows); give a unit quaternion [w, x, y, z]",
+                         path=str(path), entity=name)
+    if n < 1e-12:
+        raise SceneError(zero, path=str(path), entity=name)
+    return q
 
 
 def _manifest_pose(e: dict, path: Path, name: str) -> np.ndarray:
@@ -198,16 +255,14 @@ def _manifest_pose(e: dict, path: Path, name: str) -> np.ndarray:
             raise SceneError("give either 'pose' or 'translation' with 'euler_xyz'/'quaternion', not both",
                              path=str(path), entity=name)
         p = _vector(e["pose"], 7, "pose", path, name)
-        if np.linalg.norm(p[3:]) < 1e-12:
-            raise SceneError("the pose's quaternion is zero", path=str(path), entity=name)
+        _quaternion(p[3:], "pose", "the pose's quaternion is zero", path, name)
         return g.pose(p[:3], p[3:])
     t = _vector(e.get("translation", (0.0, 0.0, 0.0)), 3, "translation", path, name)
     if "euler_xyz" in e and "quaternion" in e:
         raise SceneError("give either 'euler_xyz' or 'quaternion', not both", path=str(path), entity=name)
     if "quaternion" in e:
         q = _vector(e["quaternion"], 4, "quaternion", path, name)
-        if np.linalg.norm(q) < 1e-12:
-            raise SceneError("the quaternion is zero", path=str(path), entity=name)
+        _quaternion(q, "quaternion", "the quaternion is zero", path, name)
     else:
         r = _vector(e.get("euler_xyz", (0.0, 0.0, 0.0)), 3, "euler_xyz", path, name)
         q = g.quat_from_euler_xyz(*r)
@@ -217,7 +272,7 @@ def _manifest_pose(e: dict, path: Path, name: str) -> np.ndarray:
 def _attribute(a, path: Path, name: str) -> m.Attribute:
     """``"fastener"`` or ``"tool(socket_10)"`` or ``"mass(0.2)"``."""
     if not isinstance(a, str) or not a.strip():
-        raise SceneError(f"an attribute is a string such as 'fastener' or 'tool(socket_10)', not {a!r}",
+        raise SceneError(f"an attribute is a string such as 'fastener' or 'tool(socket_10)', not {_brief(a)}",
                          path=str(path), entity=name)
     s = a.strip()
     if "(" not in s:
@@ -275,22 +330,87 @@ def write_manifest(path, parts: list[dict], *, units: str | None = None, notes: 
 
 def load_mesh(path, *, pose=None, scale: float = 1.0) -> m.MeshData:
     """One mesh file as a closed, outward-oriented :class:`~sp.model.MeshData`, placed by ``pose``
-    ``(7,)`` after scaling by ``scale``; repaired where trimesh can, else a SceneError."""
-    import trimesh
+    ``(7,)`` after scaling by ``scale``; repaired where trimesh can, else a SceneError. The file's
+    coordinates and the placed ones must be finite and at most :data:`_MAX_COORDINATE`, and placing
+    must not lose the mesh's shape to rounding."""
     path = Path(path)
+    try:
+        scale_ok = math.isfinite(float(scale)) and float(scale) > 0
+    except (TypeError, ValueError, OverflowError):
+        scale_ok = False
+    if not scale_ok:
+        raise SceneError(f"the scale must be a positive number, not {_brief(scale)}", path=str(path))
+    v, f = _load_repaired(path)
+    how = " and ".join(([f"scale {scale!r}"] if scale != 1.0 else [])
+                       + (["the pose"] if pose is not None else []))
+    v = _place(v, scale=scale, pose=pose, path=str(path), how=how)
+    return m.MeshData(v, f, source=str(path))
+
+
+def _load_repaired(path: Path) -> tuple[np.ndarray, np.ndarray]:
+    """The repaired ``(vertices, faces)`` of one mesh file, as the file gives them (not placed)."""
+    import trimesh
     try:
         loaded = trimesh.load(str(path), process=False, force="mesh")
     except Exception as e:  # trimesh raises many kinds for a bad file
         raise SceneError(f"cannot read the mesh: {type(e).__name__}: {e}", path=str(path)) from None
     if not isinstance(loaded, trimesh.Trimesh) or len(loaded.faces) == 0:
         raise SceneError("the file holds no triangles", path=str(path))
-    v, f = repair(np.asarray(loaded.vertices, dtype=np.float64), np.asarray(loaded.faces, dtype=np.int64),
-                  str(path))
-    if scale != 1.0:
-        v = v * scale
-    if pose is not None:
-        v = g.transform_points(pose, v)
-    return m.MeshData(v, f, source=str(path))
+    return repair(np.asarray(loaded.vertices), np.asarray(loaded.faces), str(path))
+
+
+def _place(v: np.ndarray, *, scale: float = 1.0, pose=None, path: str, entity: str | None = None,
+           how: str) -> np.ndarray:
+    """``v`` scaled by ``scale``, then moved by ``pose`` ``(7,)``; a SceneError (naming ``path``,
+    ``entity`` and ``how`` the mesh was placed) where the placed coordinates overflow, are too large
+    or have lost the mesh's shape to rounding."""
+    if scale == 1.0 and pose is None:
+        return v
+    out = v
+    with np.errstate(over="ignore", invalid="ignore"):  # checked below
+        if scale != 1.0:
+            out = out * scale
+        if pose is not None:
+            out = g.transform_points(pose, out)
+
+    def back(x):
+        if pose is not None:
+            p = np.asarray(pose, dtype=np.float64)
+            x = (x - p[:3]) @ g.quat_matrix(p[3:7])
+        return x / scale
+
+    _check_placed(v, out, back, path, entity, how)
+    return out
+
+
+def _check_placed(v: np.ndarray, out: np.ndarray, back, path: str, entity: str | None, how: str) -> None:
+    """``out``, the vertices ``v`` placed, must be finite, within :data:`_MAX_COORDINATE`, and
+    ``back(out)`` (the placement undone) within :data:`_PLACE_PRECISION` of ``v``."""
+    with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
+        _check_coordinates(out, path, entity=entity, what=f"placed by {how}, the mesh's coordinates")
+        try:
+            err = float(np.max(np.abs(back(out) - v)))
+        except np.linalg.LinAlgError:
+            raise SceneError(f"{how} is singular (it flattens the mesh)", path=path, entity=entity) from None
+        size = float(np.max(np.ptp(v, axis=0)))
+    if not err <= _PLACE_PRECISION * size:
+        raise SceneError(f"placed by {how}, the mesh loses its shape to float64 rounding (its vertices "
+                         f"move by up to {err:.3g} where it is {size:.3g} across); place it nearer the "
+                         "origin or scale it less", path=path, entity=entity)
+
+
+def _check_coordinates(v: np.ndarray, where: str, *, entity: str | None = None,
+                       what: str | None = None) -> None:
+    """Vertex coordinates must be finite and at most :data:`_MAX_COORDINATE` in absolute value;
+    ``what`` names them in the message (default: the mesh file's coordinates)."""
+    if not np.all(np.isfinite(v)):
+        raise SceneError("the mesh has non-finite vertex coordinates" if what is None else
+                         f"{what} are not finite (they overflow float64)", path=where, entity=entity)
+    big = float(np.max(np.abs(v))) if v.size else 0.0
+    if big > _MAX_COORDINATE:
+        what = what or "the mesh's coordinates"
+        raise SceneError(f"{what} are too large (up to {big:.3g}; at most "
+                         f"{_MAX_COORDINATE:.0e} is accepted): rescale the mesh", path=where, entity=entity)
 
 
 def _scene_parts(path: Path) -> tuple[m.Part, ...]:
@@ -310,10 +430,13 @@ def _scene_parts(path: Path) -> tuple[m.Part, ...]:
         if name in names:
             raise SceneError(f"two nodes named '{name}'", path=str(path))
         names.add(name)
-        v, f = repair(np.asarray(geom.vertices, dtype=np.float64), np.asarray(geom.faces, dtype=np.int64),
-                      f"{path}:{name}")
-        v = v @ np.asarray(T)[:3, :3].T + np.asarray(T)[:3, 3]
-        if np.linalg.det(np.asarray(T)[:3, :3]) < 0:
+        v0, f = repair(np.asarray(geom.vertices), np.asarray(geom.faces), f"{path}:{name}")
+        T = np.asarray(T, dtype=np.float64)
+        with np.errstate(over="ignore", invalid="ignore"):
+            v = v0 @ T[:3, :3].T + T[:3, 3]
+        _check_placed(v0, v, lambda x: np.linalg.solve(T[:3, :3], (x - T[:3, 3]).T).T, str(path), name,
+                      "the node's transform")
+        if np.linalg.det(T[:3, :3]) < 0:
             f = f[:, ::-1].copy()
         parts.append(m.Part(name, mesh=m.MeshData(v, f, source=f"{path}:{name}")))
     if not parts:
@@ -324,15 +447,35 @@ def _scene_parts(path: Path) -> tuple[m.Part, ...]:
 def repair(vertices: np.ndarray, faces: np.ndarray, where: str = "<mesh>") -> tuple[np.ndarray, np.ndarray]:
     """A closed, consistently outward-wound triangle mesh from ``vertices`` ``(n, 3)`` and ``faces``
     ``(m, 3)``: what trimesh can repair is repaired (and logged), what it cannot raises SceneError."""
-    import trimesh
+    vertices, faces = _mesh_arrays(vertices, faces, where)
+    try:
+        with np.errstate(invalid="ignore", divide="ignore"):  # trimesh divides by a flat mesh's volume
+            return _repair(vertices, faces, where)
+    except SpError:
+        raise
+    except Exception as e:  # trimesh and manifold3d raise many kinds for a malformed mesh
+        raise SceneError(f"the mesh cannot be processed ({type(e).__name__}: {e}); it is malformed",
+                         path=where) from e
+
+
+def _mesh_arrays(vertices, faces, where: str) -> tuple[np.ndarray, np.ndarray]:
+    """``vertices`` as float64 ``(n, 3)``, finite and not too large, ``faces`` as int64 ``(m, 3)``
+    vertex indices (integers, or floats that are whole numbers), in range; else a SceneError."""
+    vertices, faces = np.asarray(vertices), np.asarray(faces)
     if vertices.ndim != 2 or vertices.shape[1] != 3 or faces.ndim != 2 or faces.shape[1] != 3:
         raise SceneError("not a triangle mesh", path=where)
-    if not np.all(np.isfinite(vertices)):
-        raise SceneError("the mesh has non-finite vertex coordinates", path=where)
+    if vertices.dtype.kind not in "iuf":
+        raise SceneError(f"the vertex coordinates are not numbers ({vertices.dtype})", path=where)
+    vertices = vertices.astype(np.float64, copy=False)
+    _check_coordinates(vertices, where)
+    if faces.dtype.kind == "f":
+        if not (np.all(np.isfinite(faces)) and np.all(faces == np.floor(faces))):
+            raise SceneError("a face's vertex index is not a whole number", path=where)
+    elif faces.dtype.kind not in "iu":
+        raise SceneError(f"the faces' vertex indices are not integers ({faces.dtype})", path=where)
     if len(faces) and (faces.min() < 0 or faces.max() >= len(vertices)):
         raise SceneError("a face refers to a vertex that does not exist", path=where)
-    with np.errstate(invalid="ignore", divide="ignore"):  # trimesh divides by a flat mesh's volume
-        return _repair(vertices, faces, where)
+    return vertices, faces.astype(np.int64, copy=False)
 
 
 def _repair(vertices: np.ndarray, faces: np.ndarray, where: str) -> tuple[np.ndarray, np.ndarray]:
@@ -346,6 +489,8 @@ def _repair(vertices: np.ndarray, faces: np.ndarray, where: str) -> tuple[np.nda
     mesh.update_faces(mesh.nondegenerate_faces(height=1e-12 * size))
     mesh.update_faces(mesh.unique_faces())
     mesh.remove_unreferenced_vertices()
+    if len(mesh.faces) == 0:
+        raise SceneError(f"the mesh is degenerate (all its {n0} faces have zero area)", path=where)
     if len(mesh.faces) < n0:
         fixes.append(f"dropped {n0 - len(mesh.faces)} degenerate or duplicate faces")
     if not mesh.is_watertight:
@@ -353,7 +498,7 @@ def _repair(vertices: np.ndarray, faces: np.ndarray, where: str) -> tuple[np.nda
         # body along shared edges, which makes those edges non-manifold
         comps = mesh.split(only_watertight=False)
         vols = np.array([abs(float(c.volume)) for c in comps])
-        closed = np.array([c.is_watertight for c in comps])
+        closed = np.array([c.is_watertight for c in comps], dtype=bool)
         small = closed & (vols < 1e-3 * float(vols.sum()))
         keep = [c for c, s in zip(comps, small) if not s]
         if 0 < len(keep) < len(comps):

@@ -45,6 +45,7 @@ from pathlib import Path
 
 from ... import model as m
 from ...errors import IgesError, SceneError
+from ..kr import MAX_BYTES  # the one size limit of scene files: 64 MiB, as for .sp
 from .layout import IgesFile, parse
 from .translate import (IgesContents, IgesReport, Placed, SkippedEntity, TYPE_NAMES, Unreadable,
                         translate)
@@ -60,8 +61,14 @@ log = logging.getLogger("sp")
 
 
 def _load(path) -> bytes:
+    """The bytes of an IGES file, refused from its size (before reading) over :data:`MAX_BYTES`."""
+    p = Path(path)
     try:
-        return Path(path).read_bytes()
+        size = p.stat().st_size
+        if size > MAX_BYTES:
+            raise SceneError(f"file is {size / 2**20:.0f} MiB; IGES files are read up to "
+                             f"{MAX_BYTES / 2**20:.0f} MiB", path=str(path))
+        return p.read_bytes()
     except OSError as e:
         raise SceneError(f"cannot read the file: {e.strerror or e}", path=str(path)) from None
 
