@@ -37,16 +37,7 @@ __all__ = ["AxisPathPlanner", "slide", "exit_distance_from"]
 def exit_distance_from(world, name: str, position, direction) -> float:
     """How far the part, translated by ``position``, must move along the unit ``direction`` until its
     box is clear of the boundary (with a margin of one tolerance, rounded up to the world's unit)."""
-    box = world.part_box(name, g.pose(position))
-    d = np.asarray(direction, dtype=np.float64)
-    best = math.inf
-    for k in range(3):
-        if d[k] > 1e-12:
-            best = min(best, (world.boundary.hi[k] - box.lo[k]) / d[k])
-        elif d[k] < -1e-12:
-            best = min(best, (world.boundary.lo[k] - box.hi[k]) / d[k])
-    dist = max(best, 0.0) + world.tolerance
-    return math.ceil(dist / world.unit - 1e-9) * world.unit
+    return world.exit_distance(name, direction, g.pose(position))
 
 
 @dataclass(frozen=True)

@@ -221,11 +221,6 @@ class _Arc:
             [self.axis, -self.axis]
 
 
-def _transport(t0, t1) -> np.ndarray:
-    """The minimal rotation (quaternion) that takes unit vector ``t0`` to ``t1``."""
-    return g.rotation_between(t0, t1)
-
-
 def _about(point, q, shift=np.zeros(3)) -> np.ndarray:
     """The pose that turns by ``q`` about ``point`` and then moves by ``shift``."""
     R = g.quat_matrix(q)
@@ -268,12 +263,7 @@ class FollowPlanner:
         deadline = query.deadline if query.deadline is not None else time.monotonic() + query.time_limit
         deadline = min(deadline, time.monotonic() + query.time_limit)
         box = world.part_box(part)
-        axes = []
-        for d in query.directions:
-            d = g.unit(d)
-            if not any(abs(float(d @ a)) > 1 - 1e-6 for a in axes):
-                axes.append(d)
-        axes = axes[:6]
+        axes = _distinct(query.directions)[:6]
         candidates = []
         # along a wire: every present part whose box meets the moving part's box
         near = [o for o in sorted(world.present - {part})
@@ -297,7 +287,7 @@ class FollowPlanner:
                      else self._arc_poses(world, part, other, a))
             if poses is None or len(poses) < 2:
                 continue
-            path = self._ride(world, part, poses, a, blockers, deadline, query)
+            path = self._ride(world, part, poses, blockers, deadline, query)
             if path is None:
                 continue
             from planners.ompl_se3 import shortcut
@@ -362,7 +352,7 @@ class FollowPlanner:
         frames = [(h0, t0, q)]
         for k in range(1, n + 1):
             hk, tk = hole(min(k * step, s_end))
-            q = g._qmul(_transport(t_prev, tk), q)
+            q = g._qmul(g.rotation_between(t_prev, tk), q)
             q = q / np.linalg.norm(q)
             t_prev = tk
             frames.append((hk, tk, q))
@@ -385,7 +375,7 @@ class FollowPlanner:
 
     # -------------------------------------------------------------------------- riding
 
-    def _ride(self, world, part, poses, a, blockers, deadline, query):
+    def _ride(self, world, part, poses, blockers, deadline, query):
         """Move along ``poses`` while each motion is valid; every ``exit_every`` poses (and at the
         end) try a straight exit. The path to outside the boundary, or None."""
         ride = poses if isinstance(poses, (_Ride, _Arc)) else None
@@ -441,7 +431,7 @@ class FollowPlanner:
             dirs.append(g.unit(mv))
         dirs += [g.unit(d) for d in query.directions[:6]]
         for d in dirs:
-            dist = _exit_distance_from(world, part, pose, d)
+            dist = world.exit_distance(part, d, pose)
             end = pose.copy()
             end[:3] = pose[:3] + d * dist
             if world.check_motion(part, pose, end).valid:
@@ -465,19 +455,6 @@ def _distinct(dirs):
         if not any(abs(float(d @ a)) > 1 - 1e-6 for a in out):
             out.append(d)
     return out
-
-
-def _exit_distance_from(world, part, pose, d) -> float:
-    """How far ``part`` at ``pose`` must move along ``d`` until its box is clear of the boundary."""
-    b = world.part_box(part, pose)
-    lo, hi = world.boundary.lo, world.boundary.hi
-    best = math.inf
-    for k in range(3):
-        if d[k] > 1e-12:
-            best = min(best, (hi[k] - b.lo[k]) / d[k])
-        elif d[k] < -1e-12:
-            best = min(best, (lo[k] - b.hi[k]) / d[k])
-    return max(best, 0.0) + 2 * world.tolerance
 
 
 def _mesh_of(world, name):

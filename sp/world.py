@@ -300,12 +300,17 @@ class World:
         return not b.overlaps(self.boundary, 0.0) or bool(np.any(b.lo >= self.boundary.hi) or
                                                           np.any(b.hi <= self.boundary.lo))
 
-    def exit_distance(self, name: str, direction) -> float:
-        """How far the part must move along ``direction`` (a unit vector) until its box is clear of
-        the boundary, with a margin of one tolerance."""
+    def exit_distance(self, name: str, direction, pose=None) -> float:
+        """How far the part (assembled, or at ``pose``) must move along ``direction`` (a unit
+        vector) until its box is clear of the boundary, with a margin of one tolerance, rounded up
+        to the world's unit."""
         d = g.unit(direction)
         i = self.index[name]
-        lo, hi = self._nlo[i], self._nhi[i]
+        if pose is None:
+            lo, hi = self._nlo[i], self._nhi[i]
+        else:
+            box = self.part_box(name, pose)
+            lo, hi = box.lo, box.hi
         best = math.inf
         for k in range(3):
             if d[k] > 1e-12:
