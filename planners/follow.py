@@ -18,8 +18,9 @@ five of its six degrees of freedom):
 
 In both cases the part leaves by a straight move as soon as one is free (tested every few steps
 along the principal axes, the tangent and the approach), or at the end of the trace. Every motion
-of the returned path has been checked by the world at its resolution, and the path is shortened
-(a pose is dropped where its neighbours connect by one checked motion).
+of the returned path has been checked by the world at a quarter of its resolution (as ``sp check``
+does; a ride that only the coarse check passes is rejected), and the path is shortened (a pose is
+dropped where its neighbours connect by one motion checked at that resolution).
 
 This is a geometric planner, not a sampling one: it is deterministic, fast (one trace per axis,
 seconds), and it either finds the way out or says it did not; its blockers are those it met. Its
@@ -236,13 +237,15 @@ class FollowPlanner:
 
     Settings: ``step`` (trace step as a fraction of the moving part's smallest extent),
     ``exit_every`` (test a straight exit every this many poses), ``arc_fit`` (largest relative RMS
-    of a circle fit for the arc mode), ``max_points`` (per trace).
+    of a circle fit for the arc mode), ``max_points`` (per trace), ``skip`` (how many frames a
+    blocked ride may jump over in one checked motion).
     """
 
     step: float = 0.25
     exit_every: int = 4
     arc_fit: float = 0.2
     max_points: int = 3000
+    skip: int = 3
 
     name = "follow"
     cost = 5
@@ -290,9 +293,15 @@ class FollowPlanner:
             path = self._ride(world, part, poses, blockers, deadline, query)
             if path is None:
                 continue
+            # every motion again at a quarter of the resolution (as sp check does): a ride that
+            # only the coarse check passed is no way out
             from planners.ompl_se3 import shortcut
-            short = shortcut(world, part, path, world.resolution, deadline)
-            if self._valid(world, part, short):
+            fine = world.resolution / 4
+            if not self._valid(world, part, path, fine):
+                tried.append(f"{label}: fails the fine check")
+                continue
+            short = shortcut(world, part, path, fine, deadline)
+            if self._valid(world, part, short, fine):
                 path = short
             d = g.unit(path[-1, :3] - path[-2, :3]) if np.linalg.norm(path[-1, :3] - path[-2, :3]) > 0 else a
             return RemovalResult(Status.FOUND, self.name, path=path, direction=d, complete=False,
@@ -379,15 +388,26 @@ class FollowPlanner:
         """Move along ``poses`` while each motion is valid; every ``exit_every`` poses (and at the
         end) try a straight exit. The path to outside the boundary, or None."""
         ride = poses if isinstance(poses, (_Ride, _Arc)) else None
+        fine = world.resolution / 4   # the resolution of the final check (and of sp check)
         path = [g.IDENTITY if ride is not None else poses[0]]
         twist, offset = 0.0, np.zeros(3)
-        for k in range(1, len(poses)):
+        k = 0
+        while k < len(poses) - 1:
+            k += 1
             if time.monotonic() > deadline:
                 return None
             nxt = ride.pose(k, twist, offset) if ride is not None else poses[k]
-            mc = world.check_motion(part, path[-1], nxt)
+            mc = world.check_motion(part, path[-1], nxt, resolution=fine)
             if not mc.valid and ride is not None:
                 got = self._correct(world, part, ride, k, twist, offset, path[-1], deadline)
+                if got is None:
+                    # a frame that the sections put badly (at a sharp bend): straight on to one of
+                    # the next frames, if that motion is valid
+                    for j in range(k + 1, min(k + 1 + self.skip, len(poses))):
+                        cand = ride.pose(j, twist, offset)
+                        if world.check_motion(part, path[-1], cand, resolution=fine).valid:
+                            got, k = (twist, offset, cand), j
+                            break
                 if got is not None:
                     twist, offset, nxt = got
                     mc = None
@@ -408,6 +428,7 @@ class FollowPlanner:
         valid, as ``(twist, offset, pose)``; None if there is none. A hole that is not round, or
         a centreline that the sections put a little off, needs it at a bend."""
         tol = world.tolerance
+        tol_res = world.resolution / 4
         for mag in (0.0, 0.25, 0.5, 1.0, 2.0, 4.0):
             dirs = [np.zeros(3)] if mag == 0.0 else [d * (mag * tol) for d in ride.across(k)]
             twists = (0.0,) + (_TWISTS if isinstance(ride, _Ride) else ())
@@ -418,7 +439,7 @@ class FollowPlanner:
                     if mag == 0.0 and dt == 0.0:
                         continue
                     cand = ride.pose(k, twist + dt, offset + d)
-                    if world.is_valid(part, cand) and world.check_motion(part, prev, cand).valid:
+                    if world.is_valid(part, cand) and world.check_motion(part, prev, cand, resolution=tol_res).valid:
                         return twist + dt, offset + d, cand
         return None
 
@@ -434,13 +455,14 @@ class FollowPlanner:
             dist = world.exit_distance(part, d, pose)
             end = pose.copy()
             end[:3] = pose[:3] + d * dist
-            if world.check_motion(part, pose, end).valid:
+            if world.check_motion(part, pose, end, resolution=world.resolution / 4).valid:
                 return end
         return None
 
     @staticmethod
-    def _valid(world, part, path) -> bool:
-        return all(world.check_motion(part, p, q).valid for p, q in zip(path[:-1], path[1:]))
+    def _valid(world, part, path, resolution) -> bool:
+        return all(world.check_motion(part, p, q, resolution=resolution).valid
+                   for p, q in zip(path[:-1], path[1:]))
 
 
 def _principal(world, name):
