@@ -29,7 +29,7 @@ import numpy as np
 
 from sp import geometry as g
 from sp.errors import PlanningError
-from sp.query import RemovalQuery, RemovalResult, Status
+from sp.query import RemovalQuery, RemovalResult, Status, query_directions
 
 __all__ = ["AxisPathPlanner", "slide", "exit_distance_from"]
 
@@ -185,21 +185,7 @@ class AxisPathPlanner:
     # ------------------------------------------------------------------ search
 
     def _directions(self, query: RemovalQuery) -> list[np.ndarray]:
-        out: list[np.ndarray] = []
-        cands = list(query.directions)
-        if self.world_axes:
-            for k in range(3):
-                for s in (1.0, -1.0):
-                    e = np.zeros(3)
-                    e[k] = s
-                    cands.append(e)
-        for d in cands:
-            u = g.unit(d)
-            if all(float(np.dot(u, o)) < 1 - 1e-9 for o in out):
-                out.append(u + 0.0)
-            if len(out) >= self.max_directions:
-                break
-        return out
+        return query_directions(query, world_axes=self.world_axes, limit=self.max_directions)
 
     def _search(self, world, part: str, dirs, step: float, deadline: float):
         """Best-first search; returns (path and exit direction or None, blockers, checks,

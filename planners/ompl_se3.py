@@ -71,7 +71,7 @@ import numpy as np
 
 from sp import geometry as g
 from sp.errors import PlanningError
-from sp.query import RemovalQuery, RemovalResult, Status
+from sp.query import RemovalQuery, RemovalResult, Status, query_directions
 
 __all__ = ["OmplPlanner", "PLANNERS", "planner_class", "pivot_of", "Parametrisation", "shortcut",
            "query_seed"]
@@ -495,19 +495,7 @@ class OmplPlanner:
     # ------------------------------------------------------------------ one stage
 
     def _directions(self, query: RemovalQuery) -> list[np.ndarray]:
-        out: list[np.ndarray] = []
-        cands = list(query.directions)
-        if self.world_axes:
-            for k in range(3):
-                for s in (1.0, -1.0):
-                    e = np.zeros(3)
-                    e[k] = s
-                    cands.append(e)
-        for d in cands:
-            u = g.unit(d)
-            if all(float(np.dot(u, o)) < 1 - 1e-9 for o in out):
-                out.append(u + 0.0)
-        return out[: self.max_goals]
+        return query_directions(query, world_axes=self.world_axes, limit=self.max_goals)
 
     def _make_planner(self, og, si, rng: float | None):
         pl = getattr(og, self.planner)(si)

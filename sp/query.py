@@ -21,7 +21,7 @@ import numpy as np
 
 from .errors import PlanningError
 
-__all__ = ["Status", "RemovalQuery", "RemovalResult", "RemovalPlanner", "load_planners",
+__all__ = ["Status", "RemovalQuery", "RemovalResult", "RemovalPlanner", "load_planners", "query_directions",
            "available_planners", "DEFAULT_CHAIN"]
 
 #: The planner chain tried by default, cheapest first.
@@ -96,6 +96,21 @@ class RemovalPlanner(Protocol):
     """Relative cost; the search tries cheaper planners first."""
 
     def plan(self, query: RemovalQuery) -> RemovalResult: ...
+
+
+def query_directions(query: "RemovalQuery", *, world_axes: bool = True, limit: int | None = None) -> list:
+    """The query's directions as unit vectors, best first, then (``world_axes``) the six world
+    axis directions, without repeats; at most ``limit``."""
+    from . import geometry as g
+    cands = list(query.directions)
+    if world_axes:
+        cands += [s * e for e in np.eye(3) for s in (1.0, -1.0)]
+    out: list = []
+    for d in cands:
+        u = g.unit(d)
+        if all(float(np.dot(u, o)) < 1 - 1e-9 for o in out):
+            out.append(u + 0.0)
+    return out[:limit] if limit is not None else out
 
 
 def available_planners() -> dict[str, object]:
