@@ -2,7 +2,7 @@
 
     python benchmarks/ata.py run   [--problems general/11019,puzzle/aj] [--seeds 0-4] [--limit 120]
                                    [--chains sp,baseline] [--jobs 1] [--results benchmarks/results/ata.jsonl]
-    python benchmarks/ata.py table [--results ...]        # writes ata.md next to the results
+    python benchmarks/ata.py table [--results FILE ...] [--out FILE.md]   # default: ata.md next to the results
 
 The data (``../shared/data/ata-rotational/``: 8 industrial two-part assemblies in ``general/`` and 7
 puzzles in ``puzzle/``) is not part of the project; each run imports it with
@@ -214,7 +214,9 @@ def run(args) -> int:
 
 
 def table(args) -> str:
-    recs = _load(Path(args.results))
+    files = [args.results] if isinstance(args.results, str) else list(args.results)
+    recs = [r for f in files for r in _load(Path(f))]
+    args.results = files[0]
     if not recs:
         return "no results yet"
     by: dict[tuple[str, str], list[dict]] = {}
@@ -257,13 +259,16 @@ def table(args) -> str:
         ratio = f"{statistics.median(tot['sp'][2]) / statistics.median(tot['baseline'][2]):.2f}"
     lines.append("| **all** | " + " | ".join(summ) + f" | {ratio} |")
     loads = [r.get("load", 0) for r in recs]
-    head = (f"ATA rotational data set, {len(recs)} runs, limit {limit:g} s per problem; medians over the "
-            f"seeds with unsolved runs counted as the limit; machine load (1 min) during the runs "
-            f"{min(loads):.1f}..{max(loads):.1f}. sp: straight, axis-path, ompl-se3 through the search; "
+    tols = sorted({r.get("tolerance") for r in recs}, key=lambda t: (t is not None, t or 0.0))
+    tol_text = ", ".join("sp's default (1e-4 of the diagonal)" if t is None else f"{t:g}" for t in tols)
+    chain = args.chain or ", ".join(SP_CHAIN)
+    head = (f"ATA rotational data set, {len(recs)} runs, limit {limit:g} s per problem, tolerance {tol_text}; "
+            f"medians over the seeds with unsolved runs counted as the limit; machine load (1 min) during "
+            f"the runs {min(loads):.1f}..{max(loads):.1f}. sp: {chain} through the search; "
             "baseline: plain OMPL RRTConnect (OMPL's defaults, one goal along +z). Solved = a complete plan "
             "that sp.plan.check accepts.\n")
     text = head + "\n" + "\n".join(lines) + "\n"
-    out = Path(args.results).with_suffix(".md")
+    out = Path(args.out) if args.out else Path(args.results).with_suffix(".md")
     out.write_text(text)
     return text
 
@@ -284,8 +289,12 @@ def main(argv=None) -> int:
     r.add_argument("--tolerance", type=float, default=None,
                    help="contact tolerance for both chains (default: sp's, 1e-4 of the diagonal)")
     t = sub.add_parser("table")
-    t.add_argument("--results", default=str(RESULTS))
+    t.add_argument("--results", nargs="+", default=[str(RESULTS)],
+                   help="one or more result files (read together)")
     t.add_argument("--data", default=str(DATA))
+    t.add_argument("--chain", help="the sp chain the results were made with, for the header "
+                                   "(default: this script's, " + ", ".join(SP_CHAIN) + ")")
+    t.add_argument("--out", help="the table's file (default: the first results file, .md)")
     j = sub.add_parser("job")
     j.add_argument("problem")
     j.add_argument("seed", type=int)
