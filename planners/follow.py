@@ -48,6 +48,8 @@ __all__ = ["FollowPlanner", "trace_centreline", "fit_circle"]
 
 _TWISTS = tuple(math.radians(x) * sg for x in (5, 10, 20, 40, 60, 90, 120, 150) for sg in (1, -1)) + (math.pi,)
 """Twists about the rod tried, in this order, where the ride is blocked."""
+_SHIFTS = (0.0, 0.25, 0.5, 1.0, 2.0, 4.0)
+"""Shifts across the rod or arc tried where the ride is blocked, in tolerances."""
 
 
 # ------------------------------------------------------------------------------------ geometry
@@ -235,13 +237,15 @@ def _about(point, q, shift=np.zeros(3)) -> np.ndarray:
 class FollowPlanner:
     """Follow a wire the part is threaded on, or turn the part about its own arc (see the module).
 
-    Settings: ``step`` (trace step as a fraction of the moving part's smallest extent),
+    Settings: ``step`` (trace step as a fraction of the moving part's smallest extent), ``finer``
+    (the steps tried in turn where a ride with ``step`` is blocked),
     ``exit_every`` (test a straight exit every this many poses), ``arc_fit`` (largest relative RMS
     of a circle fit for the arc mode), ``max_points`` (per trace), ``skip`` (how many frames a
     blocked ride may jump over in one checked motion).
     """
 
     step: float = 0.25
+    finer: tuple = (0.1,)
     exit_every: int = 4
     arc_fit: float = 0.2
     max_points: int = 3000
@@ -286,11 +290,17 @@ class FollowPlanner:
                 return self._result(Status.TIMEOUT, t0, world, checks0, blockers, tried)
             label = f"follow {kind} {other} {_label(a)}"
             tried.append(label)
-            poses = (self._wire_poses(world, part, other, a, box) if kind == "wire"
-                     else self._arc_poses(world, part, other, a))
-            if poses is None or len(poses) < 2:
-                continue
-            path = self._ride(world, part, poses, blockers, deadline, query)
+            path = None
+            # a ride blocked at a sharp bend may pass with frames closer together: each step
+            # setting in turn (coarse first) until one rides through
+            for step in (self.step, *self.finer):
+                poses = (self._wire_poses(world, part, other, a, box, step) if kind == "wire"
+                         else self._arc_poses(world, part, other, a, step))
+                if poses is None or len(poses) < 2:
+                    break   # nothing to ride on: a finer step will not change that
+                path = self._ride(world, part, poses, blockers, deadline, query)
+                if path is not None or time.monotonic() > deadline:
+                    break
             if path is None:
                 continue
             # every motion again at a quarter of the resolution (as sp check does): a ride that
@@ -317,7 +327,7 @@ class FollowPlanner:
 
     # -------------------------------------------------------------------------- pose sequences
 
-    def _wire_poses(self, world, part, other, a, box):
+    def _wire_poses(self, world, part, other, a, box, step_fraction: float):
         """Poses of ``part`` riding along the centreline of ``other`` from the part's position.
 
         A straight hole of length ``L`` on a bent rod sits on a chord of it: at arc length ``s`` the
@@ -328,7 +338,7 @@ class FollowPlanner:
         verts = _mesh_of(world, part).vertices
         proj = verts @ a
         length = float(proj.max() - proj.min())
-        step = max(self.step * min(length, float(np.min(box.size))), 1e-3 * float(np.max(box.size)))
+        step = max(step_fraction * min(length, float(np.min(box.size))), 1e-3 * float(np.max(box.size)))
         start = box.center
         centres, tangents = trace_centreline(mesh, start, a, step, max_points=self.max_points,
                                              within=box)
@@ -368,7 +378,7 @@ class FollowPlanner:
         # beyond the rod's end the ride ends with a straight exit (see _ride)
         return _Ride(h0, frames)
 
-    def _arc_poses(self, world, part, track, a):
+    def _arc_poses(self, world, part, track, a, step_fraction: float):
         """Poses of ``part`` turning about the axis of the arc of ``track`` (itself or the part it
         rides on) across ``a`` (both senses are separate candidates: ``a`` and ``-a``)."""
         mesh = _mesh_of(world, track)
@@ -378,7 +388,7 @@ class FollowPlanner:
         centre, radius, rel = fit
         if rel > self.arc_fit:
             return None
-        step_len = max(self.step * float(np.min(world.part_box(part).size)), world.resolution)
+        step_len = max(step_fraction * float(np.min(world.part_box(part).size)), world.resolution)
         dth = min(0.05, step_len / radius)
         return _Arc(centre, g.unit(a), dth, int(math.ceil(2 * math.pi / dth)) + 1)
 
@@ -429,7 +439,7 @@ class FollowPlanner:
         a centreline that the sections put a little off, needs it at a bend."""
         tol = world.tolerance
         tol_res = world.resolution / 4
-        for mag in (0.0, 0.25, 0.5, 1.0, 2.0, 4.0):
+        for mag in _SHIFTS:
             dirs = [np.zeros(3)] if mag == 0.0 else [d * (mag * tol) for d in ride.across(k)]
             twists = (0.0,) + (_TWISTS if isinstance(ride, _Ride) else ())
             for dt in twists:
