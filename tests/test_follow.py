@@ -111,10 +111,11 @@ def test_a_part_that_is_not_threaded_is_blocked_not_moved():
 
 
 @pytest.mark.skipif(not ATA.is_dir(), reason="the ATA data (../shared/data/ata-rotational) is not here")
-@pytest.mark.parametrize("problem, mode", [("general/06397", "wire"), ("general/09301", "arc")])
-def test_ata_assemblies_along_a_rod_and_round_an_arc(problem, mode, tmp_path):
-    """A clip on a bent rod and a housing on a curved rack, at the tolerance that the data's own
-    contacts need (they penetrate by up to 0.005; see the data README)."""
+@pytest.mark.parametrize("problem", ["general/06397", "general/08862", "general/09301"])
+def test_ata_assemblies_along_a_rod_and_round_an_arc(problem, tmp_path):
+    """A clip on a bent rod, a wheel's hub on a rod with a sharp end bend, and a housing on a curved
+    rack, at the tolerance that the data's own contacts need (they penetrate by up to 0.005; see the
+    data README)."""
     from sp.formats.meshdir import import_ata, read
     asm = read(import_ata(ATA / problem, tmp_path))
     p = plan(asm, planners=("straight", "axis-path", "follow"), tolerance=0.006, seed=0, check=True)
