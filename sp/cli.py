@@ -281,6 +281,11 @@ def _summary(result, ui: UI, out: Path) -> None:
     for u in result.unresolved:
         ui.err.print(f"[bold yellow]unresolved[/] {', '.join(u.parts)}: {u.reason}"
                      + (f" (blocked by {', '.join(u.blocked_by)})" if u.blocked_by else ""))
+    chain = list(result.stats.get("planners") or [])
+    if result.unresolved and chain and set(chain) <= {"straight"} and \
+            any(u.reason in ("blocked", "inseparable") for u in result.unresolved):
+        ui.err.print("only straight moves were tried; for curved and multi-segment removals try "
+                     "--planner straight,follow,axis-path,rrtconnect (sp plan --list-planners)")
     st = result.stats
     ui.err.print(f"{'complete' if result.complete else '[bold yellow]incomplete[/]'}, "
                  f"{st.get('seconds', 0):.2f} s, {st.get('collision_checks', 0)} collision checks; "
