@@ -17,3 +17,14 @@ DATA = REPO / "tests" / "data" / "sp"
 def scenes(folder: Path = SCENES, pattern: str = "*.sp") -> list[Path]:
     """The files under ``folder`` (recursively) that match ``pattern``, sorted: for parametrize."""
     return sorted(Path(folder).rglob(pattern))
+
+
+def removal_query(world, part, seed=0, time_limit=30.0):
+    """A removal query of ``part`` along its principal axes and their opposites (as the search
+    poses it, without a deadline)."""
+    from sp import heuristics as h
+    from sp.query import RemovalQuery
+    dirs = []
+    for a in h.principal_axes(world.assembly.part(part)):
+        dirs += [a, -a]
+    return RemovalQuery(part, world, tuple(dirs), None, time_limit, seed)

@@ -7,7 +7,6 @@ import numpy as np
 import pytest
 
 from sp import geometry as g
-from sp import heuristics as h
 from sp.errors import PlanningError
 from sp.formats import load
 from sp.plan import check
@@ -15,18 +14,14 @@ from sp.query import RemovalQuery, Status, load_planners
 from sp.search import plan
 from sp.world import World
 
-from conftest import SCENES
+from conftest import SCENES, removal_query  # noqa: E402
 
 pytest.importorskip("fcl")
 
 from planners.axis_path import AxisPathPlanner, exit_distance_from, slide  # noqa: E402
 
 
-def query(world, part, seed=0, time_limit=30.0) -> RemovalQuery:
-    dirs = []
-    for a in h.principal_axes(world.assembly.part(part)):
-        dirs += [a, -a]
-    return RemovalQuery(part, world, tuple(dirs), None, time_limit, seed)
+query = removal_query
 
 
 def assert_valid_removal(world, part, path):

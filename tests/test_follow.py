@@ -10,15 +10,16 @@ import pytest
 
 import sp
 from sp import geometry as g
-from sp import heuristics as h
 from sp.plan import check
-from sp.query import RemovalQuery, Status
+from sp.query import Status
 from sp.search import plan
 from sp.world import World
 
 pytest.importorskip("fcl")
 
 from planners.follow import FollowPlanner, fit_circle, trace_centreline  # noqa: E402
+
+from conftest import removal_query  # noqa: E402
 
 REPO = Path(__file__).resolve().parent.parent
 SCENES = REPO / "scenes"
@@ -82,10 +83,7 @@ def test_follow_is_deterministic_and_says_what_it_tried():
     paths = []
     for _ in range(2):
         w = World(asm)
-        dirs = []
-        for a in h.principal_axes(asm.part("ring_1")):
-            dirs += [a, -a]
-        r = FollowPlanner().plan(RemovalQuery("ring_1", w, tuple(dirs), None, 30.0, 0))
+        r = FollowPlanner().plan(removal_query(w, "ring_1"))
         assert r.status == Status.FOUND and r.detail["mode"] == "wire" and r.detail["along"] == "rod_1"
         assert r.tried and r.tried[-1].startswith("follow wire rod_1")
         paths.append(r.path)
@@ -97,10 +95,7 @@ def test_a_part_that_is_not_threaded_is_blocked_not_moved():
     (blocked), with the base as the blocker."""
     asm = sp.load(SCENES / "rotation_key.sp")
     w = World(asm)
-    dirs = []
-    for a in h.principal_axes(asm.part("key_1")):
-        dirs += [a, -a]
-    r = FollowPlanner().plan(RemovalQuery("key_1", w, tuple(dirs), None, 30.0, 0))
+    r = FollowPlanner().plan(removal_query(w, "key_1"))
     assert r.status in (Status.BLOCKED, Status.FOUND)
     if r.status == Status.FOUND:   # a valid way out is fine too, if it is valid
         for a, b in zip(r.path[:-1], r.path[1:]):

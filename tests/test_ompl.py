@@ -12,15 +12,14 @@ import numpy as np
 import pytest
 
 from sp import geometry as g
-from sp import heuristics as h
 from sp.errors import PlanningError
 from sp.formats import load
 from sp.plan import check
-from sp.query import RemovalQuery, Status, available_planners, load_planners
+from sp.query import Status, available_planners, load_planners
 from sp.search import plan
 from sp.world import World
 
-from conftest import REPO, SCENES
+from conftest import REPO, SCENES, removal_query  # noqa: E402
 
 pytest.importorskip("ompl")
 pytest.importorskip("fcl")
@@ -33,11 +32,7 @@ OMPL_NAMES = ["ompl-se3", "ompl-r3", "rrt", "rrtconnect", "rrtstar", "informedrr
 REFUSED = ["prm", "prmstar"]   # their solve() calls Python from a second thread: a deadlock
 
 
-def query(world, part, seed=0, time_limit=30.0) -> RemovalQuery:
-    dirs = []
-    for a in h.principal_axes(world.assembly.part(part)):
-        dirs += [a, -a]
-    return RemovalQuery(part, world, tuple(dirs), None, time_limit, seed)
+query = removal_query
 
 
 def assert_valid_removal(world, part, path):
