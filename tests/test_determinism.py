@@ -3,12 +3,14 @@
 ``sp plan --reproducible`` writes the measurements of ``stats`` as 0 (the times, and the
 collision-check counters, which depend on how far a time-limited planner stage got), with
 ``"reproducible": true``, so that two runs give the same file. Each case runs ``sp plan --seed 3
---time-limit 6`` three times, in separate processes with different ``PYTHONHASHSEED`` (hash order
+--time-limit 30`` three times, in separate processes with different ``PYTHONHASHSEED`` (hash order
 must never leak into a plan): twice with ``--reproducible`` (the files must be equal byte for byte)
 and once without (the file must differ from those only in the measured fields:
 ``stats.seconds``, ``stats.per_part.<part>.seconds``, the counters and the ``stats.reproducible``
 flag itself). The rotation key's R^3 stage cannot solve it and ends on its share of the time: the
-path found afterwards must still be the same.
+path found afterwards must still be the same. The limit is far above what the cases need, also on
+a loaded machine (with 6 s, a run under a full test suite once missed its share and found another
+path).
 """
 
 from __future__ import annotations
@@ -33,7 +35,7 @@ with it (``*``: any part)."""
 def _run(scene, chain: str, out, hashseed: int, reproducible: bool, seed: int = 3) -> subprocess.Popen:
     env = dict(os.environ, PYTHONHASHSEED=str(hashseed))
     args = [sys.executable, "-m", "sp.cli", "-q", "plan", str(scene), "-o", str(out), "--planner", chain,
-            "--seed", str(seed), "--time-limit", "6"] + (["--reproducible"] if reproducible else [])
+            "--seed", str(seed), "--time-limit", "30"] + (["--reproducible"] if reproducible else [])
     return subprocess.Popen(args, cwd=REPO, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
 
 
