@@ -14,9 +14,9 @@ Per (problem, seed) and chain, one job in a process of its own, under ``--limit`
 - ``sp``: the search, as ``sp plan`` runs it, with the chain ``straight, axis-path, follow,
   ompl-se3`` (``follow``: along the centreline of a rod the part is threaded on, or round an arc;
   then sp's set-up of RRTConnect: goal states from the straight exits, the pivot, the metric,
-  stages of growing rotation), ``time_limit`` and ``query_time_limit`` = the limit, the tolerance
-  of ``--tolerance`` (default sp's) (the importer lists the moving part ``1`` first, so that the
-  search tries it first);
+  a quick coarse pass, then stages of growing rotation), ``time_limit`` and ``query_time_limit`` =
+  the limit, the tolerance of ``--tolerance`` (default sp's) (the importer lists the moving part
+  ``1`` first, so that the search tries it first);
 - ``baseline``: plain OMPL RRTConnect (``setup="plain"``: SE(3) about the world origin, OMPL's default
   range and checking resolution, one goal state along +z, no straight seeding, no stages) for the
   moving part ``1``, for the whole limit; part ``0`` then leaves straight.

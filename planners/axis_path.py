@@ -15,7 +15,8 @@ positions are merged on a grid of half the world's resolution. Slides are marche
 resolution; the path found is re-validated segment by segment with the world's motion check at a
 quarter of it (what ``sp check`` does) and, should a segment fail there, the search is run again with
 slides marched at that finer resolution. Rotations are not tried: that is what the OMPL planners
-are for.
+are for. The search stops after ``max_seconds`` (5 s), however long the query may take: it is the
+cheap try that comes before OMPL.
 """
 
 from __future__ import annotations
@@ -129,6 +130,10 @@ class AxisPathPlanner:
     """Also turn where a side channel opens along a slide, not only at contacts."""
     refine: int = 12
     """Bisection steps that locate a contact."""
+    max_seconds: float = 5.0
+    """Most seconds per query (within the query's own limit): this is the cheap deterministic try
+    before OMPL, and on large meshes its slides and side probes are slow (on the ATA puzzle
+    doublealpha its 600 positions took 10 to 17 s per part and found nothing)."""
 
     name = "axis-path"
     cost = 10
@@ -138,6 +143,8 @@ class AxisPathPlanner:
             raise PlanningError("axis-path: max_segments must be at least 2 (one turn)")
         if self.max_nodes < 1 or self.max_directions < 1 or self.refine < 0:
             raise PlanningError("axis-path: max_nodes and max_directions must be positive, refine not negative")
+        if not self.max_seconds > 0:
+            raise PlanningError("axis-path: max_seconds must be positive")
 
     # ------------------------------------------------------------------ protocol
 
@@ -154,7 +161,7 @@ class AxisPathPlanner:
                                  tried=("start pose",))
         dirs = self._directions(query)
         res = world.resolution
-        deadline = time.monotonic() + query.time_left()
+        deadline = time.monotonic() + min(query.time_left(), self.max_seconds)
         result = None
         checks = 0
         for step in (res, res / 4):

@@ -13,7 +13,10 @@ One removal query is one or more OMPL problems with sp's set-up:
 - **stages** (``stages``): most removals from an assembly need little rotation, or a turn about one
   of the part's own axes (a key, a hinge, a bayonet, a ring on a bent bar), and a part that fits a
   channel closely has almost no rotation to spare, so that uniform sampling of SO(3) wastes nearly
-  every sample. The query is tried in R^3 (``"r3"``: translation only), in R^4 (``"axes"``:
+  every sample. The query is tried first in SE(3) with motions checked at four times the world's
+  resolution and steps 2.5 times as long (``"quick"``, a small share: a part with room to spare
+  gets out in a fraction of a second, its path re-validated and repaired, or rejected, at the fine
+  resolution like every other), then in R^3 (``"r3"``: translation only), in R^4 (``"axes"``:
   translation and a turn about one principal axis through the pivot, one stage per axis), in R^6
   (``"r6:<degrees>"``: translation and any rotation up to that angle, as a rotation vector) and in
   SE(3) proper (``"se3"``), each stage a fresh, separately seeded OMPL problem with its share of the
@@ -318,12 +321,15 @@ class OmplPlanner:
     """The OMPL planner (one of :data:`PLANNERS`)."""
     space: str = "se3"
     """``"se3"`` (rotations allowed) or ``"r3"`` (translation only)."""
-    stages: tuple = ("r3", "axes", "se3")
-    """What the query tries, in order, each with its share of the time: ``"r3"`` translation only;
+    stages: tuple = ("quick", "r3", "axes", "se3")
+    """What the query tries, in order, each with its share of the time: ``"quick"`` all of SE(3),
+    motions checked coarsely (``quick_resolution_factor``) with long steps (``quick_range_fraction``)
+    while planning, then re-validated and repaired at the fine resolution like every path (a
+    part that leaves with room to spare gets out in a fraction of a second); ``"r3"`` translation only;
     ``"axes"`` translation and a turn about one of the part's principal axes (one stage per axis,
     the query's first three axis lines: hinges, keys, bayonets, screws); ``"r6:<degrees>"``
     translation and any rotation up to that angle; ``"se3"`` all of SE(3)."""
-    shares: tuple = (1.0, 3.0, 4.0)
+    shares: tuple = (0.5, 1.0, 3.0, 4.0)
     """Relative time of each stage (``"axes"`` shares its time among its axes)."""
     slice: float = 0.0
     """0: each stage once, in order, with its share of the time (a stage that ends early leaves its
@@ -341,6 +347,10 @@ class OmplPlanner:
     """The default range as a fraction of the boundary's diagonal."""
     resolution_factor: float = 1.0
     """Motions are checked while planning at this times the world's resolution."""
+    quick_resolution_factor: float = 4.0
+    """The ``"quick"`` stage checks motions at this times the world's resolution while planning."""
+    quick_range_fraction: float = 0.05
+    """The ``"quick"`` stage's range as a fraction of the boundary's diagonal."""
     margin: float = 0.1
     """Extra room beyond the bounds, as a fraction of the part's radius."""
     world_axes: bool = True
@@ -378,7 +388,7 @@ class OmplPlanner:
         self.stages = tuple(str(x) for x in self.stages)
         self.shares = tuple(float(x) for x in self.shares)
         for st in self.stages:
-            if st in ("r3", "axes", "se3"):
+            if st in ("quick", "r3", "axes", "se3"):
                 continue
             ok = st.startswith("r6:")
             if ok:
@@ -387,7 +397,7 @@ class OmplPlanner:
                 except ValueError:
                     ok = False
             if not ok:
-                raise PlanningError(f"unknown stage {st!r}: use 'r3', 'axes', 'r6:<degrees>' or 'se3'")
+                raise PlanningError(f"unknown stage {st!r}: use 'quick', 'r3', 'axes', 'r6:<degrees>' or 'se3'")
         if not self.stages:
             raise PlanningError("stages must name at least one stage")
         if len(self.shares) != len(self.stages) or any(not x > 0 for x in self.shares):
@@ -396,8 +406,9 @@ class OmplPlanner:
             raise PlanningError("range must be positive")
         if not self.slice >= 0:
             raise PlanningError("slice must be a number of seconds (0: no rounds)")
-        if not self.resolution_factor > 0 or not self.range_fraction > 0:
-            raise PlanningError("resolution_factor and range_fraction must be positive")
+        if not (self.resolution_factor > 0 and self.range_fraction > 0 and self.quick_resolution_factor > 0
+                and self.quick_range_fraction > 0):
+            raise PlanningError("resolution_factor, range_fraction and their quick_ forms must be positive")
         if not isinstance(self.options, dict):
             raise PlanningError("options must be a table of planner settings")
         _, og, _ = _ompl()
@@ -428,9 +439,10 @@ class OmplPlanner:
         detail: dict = {"planner": self.planner, "setup": self.setup, "stages": []}
         found = None
         try:
-            for k, r, (kind, angle, axis, _), stage_deadline in self._schedule(stages, deadline):
+            for k, r, (kind, angle, axis, coarse, _), stage_deadline in self._schedule(stages, deadline):
                 _reseed(ou, query_seed(query.seed, part, 1000 * (1000 * self.salt + r) + k))
-                got = self._stage(query, kind, angle, axis, stage_deadline, deadline, blockers, ob, og)
+                got = self._stage(query, kind, angle, axis, stage_deadline, deadline, blockers, ob, og,
+                                  coarse=coarse)
                 got[1]["round"] = r
                 detail["stages"].append(got[1])
                 if got[0] is not None:
@@ -472,24 +484,27 @@ class OmplPlanner:
                 yield k, r, st, min(deadline, now + self.slice * (2 ** r) * weights[k] / mean)
             r += 1
 
-    def _stages(self, query: RemovalQuery) -> list[tuple[str, float, np.ndarray | None, float]]:
-        """``(space kind, rotation bound in radians, axis, time share)`` per stage."""
+    def _stages(self, query: RemovalQuery) -> list[tuple[str, float, np.ndarray | None, bool, float]]:
+        """``(space kind, rotation bound in radians, axis, coarse, time share)`` per stage."""
         if self.setup == "plain":
-            return [("se3", math.pi, None, 1.0)] if self.space == "se3" else [("r3", 0.0, None, 1.0)]
+            return ([("se3", math.pi, None, False, 1.0)] if self.space == "se3"
+                    else [("r3", 0.0, None, False, 1.0)])
         if self.space == "r3":
-            return [("r3", 0.0, None, 1.0)]
+            return [("r3", 0.0, None, False, 1.0)]
         out = []
         for st, share in zip(self.stages, self.shares):
             if st == "r3":
-                out.append(("r3", 0.0, None, share))
+                out.append(("r3", 0.0, None, False, share))
             elif st == "se3":
-                out.append(("se3", math.pi, None, share))
+                out.append(("se3", math.pi, None, False, share))
+            elif st == "quick":
+                out.append(("se3", math.pi, None, True, share))
             elif st == "axes":
                 axes = _axis_lines(query.directions, 3)
                 for ax in axes:
-                    out.append(("r4", math.pi, ax, share / len(axes)))
+                    out.append(("r4", math.pi, ax, False, share / len(axes)))
             else:
-                out.append(("r6", math.radians(float(st[3:])), None, share))
+                out.append(("r6", math.radians(float(st[3:])), None, False, share))
         return out
 
     # ------------------------------------------------------------------ one stage
@@ -506,7 +521,7 @@ class OmplPlanner:
         return pl
 
     def _stage(self, query, kind: str, angle: float, axis, stage_deadline: float, deadline: float,
-               blockers: set, ob, og):
+               blockers: set, ob, og, coarse: bool = False):
         """One OMPL problem; returns ((path, direction) or None, a summary dict)."""
         world = query.world
         part = query.part
@@ -530,10 +545,11 @@ class OmplPlanner:
 
         ss.setStateValidityChecker(valid)
         if not plain:
-            res = self.resolution_factor * world.resolution
+            res = (self.quick_resolution_factor if coarse else self.resolution_factor) * world.resolution
             si.setStateValidityCheckingResolution(min(0.5, res / sp_.space.getMaximumExtent()))
-        rng = None if plain else (self.range if self.range is not None
-                                  else self.range_fraction * world.boundary.diagonal)
+        rng = None if plain else (self.range if self.range is not None and not coarse
+                                  else (self.quick_range_fraction if coarse else self.range_fraction)
+                                  * world.boundary.diagonal)
         goals = ob.GoalStates(si)
         exits = self._directions(query) if not plain else [np.array([0.0, 0.0, 1.0])]
         for d in exits:
@@ -549,9 +565,11 @@ class OmplPlanner:
         t = time.monotonic()
         ptc = ob.PlannerTerminationCondition(lambda: time.monotonic() > stage_deadline)
         status = ss.solve(ptc)
-        summary = {"space": kind, "max_rotation_deg": round(math.degrees(angle), 3),
+        summary = {"space": kind + (" (quick)" if coarse else ""),
+                   "max_rotation_deg": round(math.degrees(angle), 3),
                    "axis": None if axis is None else [float(v) for v in axis],
-                   "range": rng, "seconds": round(time.monotonic() - t, 3),
+                   "range": rng, "check_resolution": None if plain else res,
+                   "seconds": round(time.monotonic() - t, 3),
                    "ompl_status": status.asString() if hasattr(status, "asString") else str(status),
                    "pivot": [float(v) for v in par.pivot]}
         if not ss.haveExactSolutionPath():

@@ -81,6 +81,17 @@ def test_rotation_is_not_axis_path_work():
     assert r.blockers == {"base_1"} and not r.complete
 
 
+def test_axis_path_keeps_to_its_own_time_cap():
+    """axis-path is the cheap try before OMPL: it stops at max_seconds even when the query allows
+    more (a timeout, so that the search may come back to it), and the cap must be positive."""
+    world = World(load(SCENES / "rotation_key.sp"))
+    r = AxisPathPlanner(max_nodes=10**6, max_seconds=0.2).plan(query(world, "key_1", time_limit=600))
+    assert r.status is Status.TIMEOUT and not r.found and not r.complete
+    assert r.seconds < 60  # far below the query's 600 s (the cap is 0.2 s; a loose bound for loaded machines)
+    with pytest.raises(PlanningError, match="max_seconds"):
+        AxisPathPlanner(max_seconds=0)
+
+
 def test_slide_locates_the_contact():
     world = World(load(SCENES / "l_slot.sp"))
     step = world.resolution

@@ -125,6 +125,44 @@ def test_invalid_start_is_reported():
     assert r.status is Status.INVALID_START and r.blockers == {"a"}
 
 
+def test_quick_stage_plans_coarsely_and_returns_fine_paths():
+    """The "quick" stage: all of SE(3), motions checked at 4x the world's resolution with long steps
+    while planning; what it returns passes the fine check (the key turns out of its keyhole)."""
+    world = World(load(SCENES / "rotation_key.sp"))
+    r = OmplPlanner(stages=("quick",), shares=(1.0,)).plan(query(world, "key_1", seed=0, time_limit=30))
+    assert r.found, r.detail
+    st = r.detail["stages"][-1]
+    assert st["space"] == "se3 (quick)"
+    assert st["check_resolution"] == pytest.approx(4 * world.resolution)
+    assert st["range"] == pytest.approx(0.05 * world.boundary.diagonal)
+    assert_valid_removal(world, "key_1", r.path)
+    assert max(g.quat_angle(q[3:]) for q in r.path) > np.radians(60)
+
+
+def test_quick_paths_through_thin_walls_are_caught():
+    """In the maze the coarse checks let the planner cut through walls; each such path is repaired
+    or rejected by the fine re-validation, never returned."""
+    world = World(load(SCENES / "maze.sp"))
+    caught = 0
+    for seed in (1, 2, 3):
+        r = OmplPlanner(stages=("quick",), shares=(1.0,)).plan(
+            query(world, "peg_1", seed=seed, time_limit=20))
+        st = r.detail["stages"][-1]
+        caught += st.get("path") in ("repaired", "rejected")
+        if r.found:
+            assert_valid_removal(world, "peg_1", r.path)
+        else:
+            assert st.get("path") in (None, "rejected")
+    assert caught >= 1
+
+
+def test_default_stages_start_quick_and_end_in_se3():
+    p = OmplPlanner()
+    assert p.stages == ("quick", "r3", "axes", "se3") and len(p.shares) == 4
+    with pytest.raises(PlanningError, match="quick_"):
+        OmplPlanner(quick_resolution_factor=0)
+
+
 # ------------------------------------------------------------------------------------ re-validation
 
 
