@@ -133,7 +133,7 @@ class AxisPathPlanner:
     max_seconds: float = 5.0
     """Most seconds per query (within the query's own limit): this is the cheap deterministic try
     before OMPL, and on large meshes its slides and side probes are slow (on the ATA puzzle
-    doublealpha its 600 positions took 10 to 17 s per part and found nothing)."""
+    doublealpha its search took 10 to 17 s per part and found nothing)."""
 
     name = "axis-path"
     cost = 10

@@ -14,7 +14,7 @@ One removal query is one or more OMPL problems with sp's set-up:
   of the part's own axes (a key, a hinge, a bayonet, a ring on a bent bar), and a part that fits a
   channel closely has almost no rotation to spare, so that uniform sampling of SO(3) wastes nearly
   every sample. The query is tried first in SE(3) with motions checked at four times the world's
-  resolution and steps 2.5 times as long (``"quick"``, a small share: a part with room to spare
+  resolution and steps of 5 % of the boundary's diagonal (``"quick"``, a small share: a part with room to spare
   gets out in a fraction of a second, its path re-validated and repaired, or rejected, at the fine
   resolution like every other), then in R^3 (``"r3"``: translation only), in R^4 (``"axes"``:
   translation and a turn about one principal axis through the pivot, one stage per axis), in R^6
@@ -397,7 +397,8 @@ class OmplPlanner:
                 except ValueError:
                     ok = False
             if not ok:
-                raise PlanningError(f"unknown stage {st!r}: use 'quick', 'r3', 'axes', 'r6:<degrees>' or 'se3'")
+                raise PlanningError(f"unknown stage {st!r}: use 'quick', 'r3', 'axes', 'r6:<degrees>' "
+                                    "or 'se3'")
         if not self.stages:
             raise PlanningError("stages must name at least one stage")
         if len(self.shares) != len(self.stages) or any(not x > 0 for x in self.shares):
@@ -547,9 +548,12 @@ class OmplPlanner:
         if not plain:
             res = (self.quick_resolution_factor if coarse else self.resolution_factor) * world.resolution
             si.setStateValidityCheckingResolution(min(0.5, res / sp_.space.getMaximumExtent()))
-        rng = None if plain else (self.range if self.range is not None and not coarse
-                                  else (self.quick_range_fraction if coarse else self.range_fraction)
-                                  * world.boundary.diagonal)
+        if plain:
+            rng = None
+        elif coarse:
+            rng = self.quick_range_fraction * world.boundary.diagonal
+        else:
+            rng = self.range if self.range is not None else self.range_fraction * world.boundary.diagonal
         goals = ob.GoalStates(si)
         exits = self._directions(query) if not plain else [np.array([0.0, 0.0, 1.0])]
         for d in exits:
