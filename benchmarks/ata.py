@@ -24,7 +24,9 @@ Per (problem, seed) and chain, one job in a process of its own, under ``--limit`
 A run counts as solved when it gives a complete plan that :func:`sp.plan.check` accepts (the same
 independent check as ``sp check``). Its time is the planning time (the search's, or the query's),
 loading the meshes and the check excluded; an unsolved run counts as the limit in the medians of
-all runs. Results are appended to ``--results`` one JSON line per job as each finishes, so that an
+all runs. Both chains' times include building the collision world (eroded meshes and their FCL
+models), which sp's ``plan`` does itself (until 2026-12-18 the baseline's time left it out: a few
+seconds on the larger meshes). Results are appended to ``--results`` one JSON line per job as each finishes, so that an
 interrupted run resumes where it stopped (``run`` skips the jobs already there). The machine's load
 is recorded with each job: timings from a busy machine are slower, for both chains alike.
 """
@@ -90,12 +92,14 @@ def job(problem: str, seed: int, chain: str, limit: float, data: Path, tolerance
             from sp import heuristics as h
             from sp.query import RemovalQuery
             from sp.world import World
+            # the world (eroded meshes, FCL models) is built inside the timing, as sp's plan() does
+            t0 = time.perf_counter()
             world = World(asm, tolerance=tolerance)
             dirs = []
             for a in h.principal_axes(asm.part("1")):
                 dirs += [a, -a]
-            q = RemovalQuery("1", world, tuple(dirs), None, limit, seed, time.monotonic() + limit)
-            t0 = time.perf_counter()
+            left = limit - (time.perf_counter() - t0)
+            q = RemovalQuery("1", world, tuple(dirs), None, left, seed, time.monotonic() + left)
             r = OmplPlanner(setup="plain").plan(q)
             out["seconds"] = time.perf_counter() - t0
             steps = []

@@ -17,10 +17,12 @@ five of its six degrees of freedom):
   and turns the part about that circle's axis, both ways.
 
 In both cases the part leaves by a straight move as soon as one is free (tested every few steps
-along the principal axes, the tangent and the approach), or at the end of the trace. Every motion
-of the returned path has been checked by the world at a quarter of its resolution (as ``sp check``
-does; a ride that only the coarse check passes is rejected), and the path is shortened (a pose is
-dropped where its neighbours connect by one motion checked at that resolution).
+along the principal axes, the tangent and the approach), or at the end of the trace. A ride is
+screened with motions checked at the world's resolution (a blocked ride stops at a quarter of the
+checks) and, where it gets out, ridden again at a quarter of that resolution (as ``sp check``
+does) if its path fails there; every motion of the returned path has been checked at that
+resolution, and the path is shortened (a pose is dropped where its neighbours connect by one
+motion checked at that resolution).
 
 This is a geometric planner, not a sampling one: it is deterministic, fast (one trace per axis,
 seconds), and it either finds the way out or says it did not; its blockers are those it met. Its
@@ -241,7 +243,9 @@ class FollowPlanner:
     (the steps tried in turn where a ride with ``step`` is blocked),
     ``exit_every`` (test a straight exit every this many poses), ``arc_fit`` (largest relative RMS
     of a circle fit for the arc mode), ``max_points`` (per trace), ``skip`` (how many frames a
-    blocked ride may jump over in one checked motion).
+    blocked ride may jump over in one checked motion), ``screen`` (ride first with motions checked
+    at the world's resolution, and again at the fine one only where that ride gets out: a blocked
+    ride, the common case where the part is not on a wire, costs a quarter of the checks).
     """
 
     step: float = 0.25
@@ -250,6 +254,7 @@ class FollowPlanner:
     arc_fit: float = 0.2
     max_points: int = 3000
     skip: int = 3
+    screen: bool = True
 
     name = "follow"
     cost = 5
@@ -298,7 +303,13 @@ class FollowPlanner:
                          else self._arc_poses(world, part, other, a, step))
                 if poses is None or len(poses) < 2:
                     break   # nothing to ride on: a finer step will not change that
-                path = self._ride(world, part, poses, blockers, deadline, query)
+                # screened at the world's resolution, then ridden again at the final check's
+                # where the screening ride got out and its path fails that check
+                fine = world.resolution / 4
+                path = self._ride(world, part, poses, blockers, deadline, query,
+                                  world.resolution if self.screen else fine)
+                if self.screen and path is not None and not self._valid(world, part, path, fine):
+                    path = self._ride(world, part, poses, blockers, deadline, query, fine)
                 if path is not None or time.monotonic() > deadline:
                     break
             if path is None:
@@ -394,11 +405,11 @@ class FollowPlanner:
 
     # -------------------------------------------------------------------------- riding
 
-    def _ride(self, world, part, poses, blockers, deadline, query):
-        """Move along ``poses`` while each motion is valid; every ``exit_every`` poses (and at the
-        end) try a straight exit. The path to outside the boundary, or None."""
+    def _ride(self, world, part, poses, blockers, deadline, query, fine: float):
+        """Move along ``poses`` while each motion is valid at resolution ``fine``; every
+        ``exit_every`` poses (and at the end) try a straight exit. The path to outside the boundary,
+        or None."""
         ride = poses if isinstance(poses, (_Ride, _Arc)) else None
-        fine = world.resolution / 4   # the resolution of the final check (and of sp check)
         path = [g.IDENTITY if ride is not None else poses[0]]
         twist, offset = 0.0, np.zeros(3)
         k = 0
@@ -409,7 +420,7 @@ class FollowPlanner:
             nxt = ride.pose(k, twist, offset) if ride is not None else poses[k]
             mc = world.check_motion(part, path[-1], nxt, resolution=fine)
             if not mc.valid and ride is not None:
-                got = self._correct(world, part, ride, k, twist, offset, path[-1], deadline)
+                got = self._correct(world, part, ride, k, twist, offset, path[-1], deadline, fine)
                 if got is None:
                     # a frame that the sections put badly (at a sharp bend): straight on to one of
                     # the next frames, if that motion is valid
@@ -426,19 +437,18 @@ class FollowPlanner:
                 return None
             path.append(nxt)
             if k % self.exit_every == 0 or k == len(poses) - 1:
-                out = self._exit(world, part, path[-1], path[-2], query)
+                out = self._exit(world, part, path[-1], path[-2], query, fine)
                 if out is not None:
                     return np.array(path + [out])
         return None
 
     @staticmethod
-    def _correct(world, part, ride, k, twist, offset, prev, deadline):
+    def _correct(world, part, ride, k, twist, offset, prev, deadline, tol_res):
         """Where the ride is blocked at frame ``k``: the smallest correction (a twist about the rod,
         a shift across it of a few tolerances, or both) that makes the motion from ``prev``
         valid, as ``(twist, offset, pose)``; None if there is none. A hole that is not round, or
         a centreline that the sections put a little off, needs it at a bend."""
         tol = world.tolerance
-        tol_res = world.resolution / 4
         for mag in _SHIFTS:
             dirs = [np.zeros(3)] if mag == 0.0 else [d * (mag * tol) for d in ride.across(k)]
             twists = (0.0,) + (_TWISTS if isinstance(ride, _Ride) else ())
@@ -453,7 +463,7 @@ class FollowPlanner:
                         return twist + dt, offset + d, cand
         return None
 
-    def _exit(self, world, part, pose, before, query):
+    def _exit(self, world, part, pose, before, query, resolution):
         """A straight move from ``pose`` to outside the boundary, if one is free: along the local
         direction of travel, then the query's directions."""
         dirs = []
@@ -465,7 +475,7 @@ class FollowPlanner:
             dist = world.exit_distance(part, d, pose)
             end = pose.copy()
             end[:3] = pose[:3] + d * dist
-            if world.check_motion(part, pose, end, resolution=world.resolution / 4).valid:
+            if world.check_motion(part, pose, end, resolution=resolution).valid:
                 return end
         return None
 

@@ -29,8 +29,8 @@ from . import geometry as g
 from . import model as m
 from .errors import SceneError
 
-__all__ = ["Tessellation", "solid_manifold", "part_mesh", "part_manifold", "mesh_volume",
-           "assembly_trimesh", "DEFAULT_TESSELLATION"]
+__all__ = ["Tessellation", "solid_manifold", "part_mesh", "part_manifold", "manifold_of", "manifold_errors",
+           "mesh_volume", "assembly_trimesh", "DEFAULT_TESSELLATION"]
 
 
 @dataclass(frozen=True)
@@ -67,6 +67,35 @@ DEFAULT_TESSELLATION = Tessellation()
 def _mf():
     import manifold3d
     return manifold3d
+
+
+def _fill(mf, contours, rule: str):
+    """A CrossSection of ``contours`` read by the fill ``rule`` (``"NonZero"`` or ``"Positive"``):
+    manifold3d 3.x takes the rule as an argument (``FillRule``), 4.x has a constructor per rule
+    (``CrossSection.non_zero``; the plain constructor is the positive rule)."""
+    fill = getattr(mf, "FillRule", None)
+    if fill is not None:
+        return mf.CrossSection(contours, getattr(fill, rule))
+    if rule == "NonZero":
+        return mf.CrossSection.non_zero(contours)
+    return mf.CrossSection(contours)
+
+
+def _divisions(mf, n: int, degrees: float):
+    """The quality argument of ``Manifold.revolve`` that divides a revolve of ``degrees`` into
+    exactly ``n`` chords: 3.x takes the count itself, 4.x takes a count per full circle (a partial
+    revolve gets its fraction, rounded up) unless given ``CircularQuality.for_divisions``."""
+    q = getattr(mf, "CircularQuality", None)
+    if q is not None and hasattr(q, "for_divisions"):
+        return q.for_divisions(int(n), float(degrees))
+    return int(n)
+
+
+def manifold_errors(mf) -> tuple[type[BaseException], ...]:
+    """What manifold3d raises on input it refuses: RuntimeError (3.x: Clipper2's range checks,
+    Boolean failures), ManifoldError (4.x: an evaluated Manifold with an error status)."""
+    extra = getattr(mf, "ManifoldError", None)
+    return (RuntimeError,) if extra is None else (RuntimeError, extra)
 
 
 # --------------------------------------------------------------------------------- 2-D sections
@@ -136,7 +165,7 @@ def _section(curve, origin, x, y, n, sign: int, offset: float, tess: Tessellatio
     p2 = np.stack([rel @ x, rel @ y], axis=1)
     d = (extra if sign < 0 else 0.0) + offset
     s = _section_scale(p2, d, reach)
-    cs = mf.CrossSection([p2 / s], mf.FillRule.NonZero)
+    cs = _fill(mf, [p2 / s], "NonZero")
     if d != 0.0:
         cs = cs.offset(d / s, mf.JoinType.Miter, 2.0)
     return cs, s
@@ -194,9 +223,11 @@ def _placed(solid, M, s: float):
     """``solid``, built in a frame scaled down by ``s``, transformed by ``M`` (which scales it back):
     with the tolerance it would have had if built at full size (manifold3d keeps a solid's
     tolerance through a transform, and a tolerance of the scaled frame would merge the small
-    features of a tiny part, or split hairs on a huge one)."""
+    features of a tiny part, or split hairs on a huge one). That is manifold3d 3.x, whose
+    tolerance is a length; 4.x has a precision relative to the solid's size, which a transform
+    keeps, so that nothing needs setting."""
     out = solid.transform(M)
-    if s != 1.0:
+    if s != 1.0 and hasattr(out, "set_tolerance"):
         out = out.set_tolerance(solid.get_tolerance() * s)
     return out
 
@@ -242,7 +273,7 @@ def _offset_oblique(cs, v, x, y, e: float):
         contours.append(np.array(pts))
     if not contours:
         return mf.CrossSection()
-    return mf.CrossSection(contours, mf.FillRule.Positive)
+    return _fill(mf, contours, "Positive")
 
 
 def _curve_origin(curve) -> np.ndarray:
@@ -291,7 +322,7 @@ def _revolve(profile_2d_fn, a0, d, u, start: float, end: float, full: bool, rmax
     if end < start:
         start = end
     deg = math.degrees(span)
-    solid = mf.Manifold.revolve(cs, segs, deg)
+    solid = mf.Manifold.revolve(cs, _divisions(mf, segs, deg), deg)
     # rotate so that angle 0 of the revolve is the start angle
     ca, sa = math.cos(start), math.sin(start)
     u0 = ca * u + sa * w
@@ -355,7 +386,7 @@ def _revsolid(p: m.RevSolid, sign: int, e: float, tess: Tessellation):
     s = _section_scale(p2, e + extra)
 
     def profile(off):
-        cs = mf.CrossSection([p2 / s], mf.FillRule.NonZero)
+        cs = _fill(mf, [p2 / s], "NonZero")
         dd = off + (extra if sign < 0 else -0.0)
         if dd != 0.0:
             cs = cs.offset(dd / s, mf.JoinType.Miter, 2.0)
@@ -383,7 +414,7 @@ def _profile_revolve(points_rh, a0, axis, sign, e, tess, curved_r=None):
     s = _section_scale(rh, e + extra)
 
     def profile(off):
-        cs = mf.CrossSection([rh / s], mf.FillRule.NonZero)
+        cs = _fill(mf, [rh / s], "NonZero")
         dd = off + extra
         if dd != 0.0:
             cs = cs.offset(dd / s, mf.JoinType.Miter, 2.0)
@@ -414,7 +445,7 @@ def _primitive(p, sign: int, e: float, tess: Tessellation):
             sec = np.array([[0.0, 0.0], [sx, 0.0], [0.0, sz]])
         s = e if sign > 0 else -e
         k = _section_scale(sec, s)
-        cs = mf.CrossSection([sec / k], mf.FillRule.NonZero)
+        cs = _fill(mf, [sec / k], "NonZero")
         if s:
             cs = cs.offset(-s / k, mf.JoinType.Miter, 2.0)
         if cs.is_empty() or sy - 2 * s <= 0:
@@ -536,7 +567,7 @@ def solid_manifold(node, *, erosion: float = 0.0, tess: Tessellation = DEFAULT_T
             except ValueError as ex:
                 raise SceneError(f"cannot mesh {type(n).__name__}: {ex}", entity=getattr(n, "name", None)) \
                     from None
-            except RuntimeError as ex:
+            except manifold_errors(mf) as ex:
                 # manifold3d's own checks (Clipper2's "Values exceed permitted range"): no entity, so
                 # that part_manifold names the part
                 name = getattr(n, "name", None)
@@ -562,7 +593,7 @@ def part_manifold(part: m.Part, *, erosion: float = 0.0, tess: Tessellation = DE
     if part.solid is not None:
         try:
             man = solid_manifold(part.solid, erosion=erosion, tess=tess)
-        except RuntimeError as ex:  # manifold3d's own checks, in a Boolean operation
+        except manifold_errors(mf) as ex:  # manifold3d's own checks, in a Boolean operation
             raise SceneError(f"cannot mesh the part: {ex}", entity=part.name) from None
         except SceneError as ex:
             if ex.entity is not None or ex.path is not None:
@@ -576,16 +607,30 @@ def part_manifold(part: m.Part, *, erosion: float = 0.0, tess: Tessellation = DE
     return man
 
 
-def _mesh_manifold(part: m.Part, erosion: float):
+def manifold_of(vertices, faces):
+    """``(manifold, None)`` of a triangle mesh, or ``(None, why)`` where manifold3d refuses it (not
+    closed, not manifold: 3.x returns an error status, 4.x raises). The arrays are copied
+    (manifold3d's constructor refuses read-only ones, such as a MeshData's)."""
     mf = _mf()
+    mesh = mf.Mesh64(vert_properties=np.array(vertices, dtype=np.float64, order="C"),
+                     tri_verts=np.array(faces, dtype=np.uint64, order="C"))
+    try:
+        man = mf.Manifold(mesh)
+        status = man.status()
+    except manifold_errors(mf) as ex:
+        return None, str(ex)
+    if status != mf.Error.NoError:
+        return None, getattr(status, "name", str(status))
+    return man, None
+
+
+def _mesh_manifold(part: m.Part, erosion: float):
     v = np.asarray(part.mesh.vertices, dtype=np.float64)
-    f = np.asarray(part.mesh.faces, dtype=np.uint32)
     if erosion > 0:
         v = _shrink_along_normals(v, part.mesh.faces, erosion)
-    mesh = mf.Mesh64(vert_properties=v, tri_verts=f)
-    man = mf.Manifold(mesh)
-    if man.status() != mf.Error.NoError:
-        raise SceneError(f"mesh of part '{part.name}' is not a closed manifold ({man.status()})",
+    man, why = manifold_of(v, part.mesh.faces)
+    if man is None:
+        raise SceneError(f"mesh of part '{part.name}' is not a closed manifold ({why})",
                          path=part.mesh.source)
     return man
 

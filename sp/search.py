@@ -477,25 +477,33 @@ class _Search:
         return None
 
     def costly_step(self, present, approach) -> bool:
+        """The costlier planners, cheapest first, each on every part (visible parts first), until
+        one removes a part. With two parts left, removing either is the same relative motion (the
+        other held still), so every planner is tried on the first before any on the second: the
+        cheap planners' failures on the second part would only delay the costly one that frees
+        the first."""
         order = self.visible_order(approach, present) if approach is not None else list(present)
-        for planner in self.costly:
-            for p in order:
-                if self.time_up():
-                    return False
-                key = (p, planner.name)
-                if not self.exp.may_succeed(key, self.present_view):
-                    continue
-                dirs = list(self.dirs[p])
-                if approach is not None:
-                    dirs.insert(0, approach)
-                self.progress(Event("try", p, planner.name))
-                r = planner.plan(self.query(p, dirs, approach))
-                self._account(p, r)
-                if r.found and self.reach_ok(p, r):
-                    self.remove(p, r, r.direction if r.direction is not None else approach)
-                    return True
-                self.exp.record(key, r.blockers, r.complete,
-                                reason="timeout" if r.status is Status.TIMEOUT else "blocked")
+        if len(order) == 2:
+            tries = [(planner, p) for p in order for planner in self.costly]
+        else:
+            tries = [(planner, p) for planner in self.costly for p in order]
+        for planner, p in tries:
+            if self.time_up():
+                return False
+            key = (p, planner.name)
+            if not self.exp.may_succeed(key, self.present_view):
+                continue
+            dirs = list(self.dirs[p])
+            if approach is not None:
+                dirs.insert(0, approach)
+            self.progress(Event("try", p, planner.name))
+            r = planner.plan(self.query(p, dirs, approach))
+            self._account(p, r)
+            if r.found and self.reach_ok(p, r):
+                self.remove(p, r, r.direction if r.direction is not None else approach)
+                return True
+            self.exp.record(key, r.blockers, r.complete,
+                            reason="timeout" if r.status is Status.TIMEOUT else "blocked")
         return False
 
     def blocking_graph(self, d, present) -> dict[str, frozenset[str]]:

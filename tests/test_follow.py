@@ -105,6 +105,29 @@ def test_a_part_that_is_not_threaded_is_blocked_not_moved():
         assert r.path is None
 
 
+def test_screened_rides_cost_fewer_checks_and_still_pass_the_fine_check():
+    """Rides are screened at the world's resolution and ridden again at the fine one only where
+    they got out: the maze's peg (no wire, no arc: every ride blocked) needs fewer checks than
+    riding at the fine resolution throughout, and the bent rod's ring still gets out along the rod
+    with every motion valid at the fine resolution."""
+    maze = sp.load(SCENES / "maze.sp")
+    counts = {}
+    for screen in (True, False):
+        w = World(maze)
+        r = FollowPlanner(screen=screen).plan(removal_query(w, "peg_1"))
+        assert r.status == Status.BLOCKED and r.path is None
+        counts[screen] = r.checks
+    assert counts[True] < counts[False], counts
+    rod = sp.load(SCENES / "bent_rod.sp")
+    for screen in (True, False):
+        w = World(rod)
+        r = FollowPlanner(screen=screen).plan(removal_query(w, "ring_1"))
+        assert r.status == Status.FOUND and r.detail["mode"] == "wire"
+        for a, b in zip(r.path[:-1], r.path[1:]):
+            assert w.check_motion("ring_1", a, b, resolution=w.resolution / 4).valid
+        assert w.outside_boundary("ring_1", r.path[-1])
+
+
 @pytest.mark.skipif(not ATA.is_dir(), reason="the ATA data (../shared/data/ata-rotational) is not here")
 @pytest.mark.parametrize("problem", ["general/06397", "general/08862", "general/09301"])
 def test_ata_assemblies_along_a_rod_and_round_an_arc(problem, tmp_path):

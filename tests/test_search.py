@@ -291,6 +291,24 @@ def test_planner_objects_can_be_given_directly():
     assert p.complete and calls
 
 
+def test_two_parts_left_get_every_costly_planner_in_turn():
+    """With two parts left, removing either is the same relative motion: the chain runs on the
+    first part (here the maze's peg: follow fails, axis-path frees it) before any costly planner
+    runs on the second. The base never gets a follow try; planners outer and parts inner, it would
+    have had one between the peg's two."""
+    tries = []
+
+    def progress(e):
+        if e.kind == "try" and e.planner != "straight":
+            tries.append((e.part, e.planner))
+
+    p = plan(sp.load(SCENES / "maze.sp"), planners=("straight", "follow", "axis-path"), seed=0,
+             progress=progress)
+    assert p.complete
+    assert tries == [("peg_1", "follow"), ("peg_1", "axis-path")]
+    assert [(s.part, s.planner) for s in p.steps] == [("peg_1", "axis-path"), ("base_1", "straight")]
+
+
 def test_straight_tries_directions_in_the_query_order_and_reports_blockers():
     from planners.straight import StraightPlanner
     from sp.query import RemovalQuery, Status

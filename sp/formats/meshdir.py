@@ -548,11 +548,15 @@ def _manifold_merge(vertices: np.ndarray, faces: np.ndarray):
     """``(vertices, faces)`` of the closed manifold that manifold3d makes of the raw triangles, or
     None where it cannot."""
     import manifold3d as mf
+    from ..mesh import manifold_errors
     mesh = mf.Mesh64(vert_properties=np.ascontiguousarray(vertices, dtype=np.float64),
                      tri_verts=np.ascontiguousarray(faces, dtype=np.uint64))
     mesh.merge()
-    man = mf.Manifold(mesh)
-    if man.status() != mf.Error.NoError or not man.volume() > 0:
+    try:
+        man = mf.Manifold(mesh)
+        if man.status() != mf.Error.NoError or not man.volume() > 0:
+            return None
+    except manifold_errors(mf):  # manifold3d 4 raises where 3 returned an error status
         return None
     out = man.to_mesh64()
     return (np.array(out.vert_properties, dtype=np.float64)[:, :3],
@@ -560,46 +564,10 @@ def _manifold_merge(vertices: np.ndarray, faces: np.ndarray):
 
 
 def _check_manifold(v: np.ndarray, f: np.ndarray, where: str) -> None:
-    import manifold3d as mf
-    man = mf.Manifold(mf.Mesh64(vert_properties=v, tri_verts=f.astype(np.uint32)))
-    if man.status() != mf.Error.NoError:
-        raise SceneError(f"the mesh is not a closed manifold ({man.status().name}) and could not be "
-                         "repaired", path=where)
-
-
-def _install_mesh_fix() -> None:
-    """Stopgap until :func:`sp.mesh._mesh_manifold` copies the part's vertices: MeshData holds
-    read-only arrays, which manifold3d's nanobind constructor refuses, so an uneroded mesh part
-    cannot be meshed. Installed only where the bug is present (remove once sp/mesh.py is fixed)."""
-    from .. import mesh as _mesh
-    orig = _mesh._mesh_manifold
-    if getattr(orig, "_copies_vertices", False):
-        return
-    tet = m.Part("_probe", mesh=m.MeshData([[0, 0, 0], [1, 0, 0], [0, 1, 0], [0, 0, 1]],
-                                           [[0, 2, 1], [0, 1, 3], [0, 3, 2], [1, 2, 3]]))
-    try:
-        orig(tet, 0.0)
-        return
-    except TypeError:
-        pass
-
-    def _mesh_manifold(part: m.Part, erosion: float):
-        import manifold3d as mf
-        v = np.array(part.mesh.vertices, dtype=np.float64)
-        f = np.array(part.mesh.faces, dtype=np.uint64)
-        if erosion > 0:
-            v = np.ascontiguousarray(_mesh._shrink_along_normals(v, part.mesh.faces, erosion))
-        man = mf.Manifold(mf.Mesh64(vert_properties=v, tri_verts=f))
-        if man.status() != mf.Error.NoError:
-            raise SceneError(f"mesh of part '{part.name}' is not a closed manifold ({man.status()})",
-                             path=part.mesh.source)
-        return man
-
-    _mesh_manifold._copies_vertices = True
-    _mesh._mesh_manifold = _mesh_manifold
-
-
-_install_mesh_fix()
+    from ..mesh import manifold_of
+    man, why = manifold_of(v, f)
+    if man is None:
+        raise SceneError(f"the mesh is not a closed manifold ({why}) and could not be repaired", path=where)
 
 
 # ------------------------------------------------------------------------------------ importers
