@@ -18,8 +18,8 @@ five of its six degrees of freedom):
 
 In both cases the part leaves by a straight move as soon as one is free (tested every few steps
 along the principal axes, the tangent and the approach), or at the end of the trace. A ride is
-screened with motions checked at the world's resolution (a blocked ride stops at a quarter of the
-checks) and, where it gets out, ridden again at a quarter of that resolution (as ``sp check``
+screened with motions checked at the world's resolution (its valid motions cost up to four times
+fewer checks before it is blocked) and, where it gets out, ridden again at a quarter of that resolution (as ``sp check``
 does) if its path fails there; every motion of the returned path has been checked at that
 resolution, and the path is shortened (a pose is dropped where its neighbours connect by one
 motion checked at that resolution).
@@ -244,8 +244,9 @@ class FollowPlanner:
     ``exit_every`` (test a straight exit every this many poses), ``arc_fit`` (largest relative RMS
     of a circle fit for the arc mode), ``max_points`` (per trace), ``skip`` (how many frames a
     blocked ride may jump over in one checked motion), ``screen`` (ride first with motions checked
-    at the world's resolution, and again at the fine one only where that ride gets out: a blocked
-    ride, the common case where the part is not on a wire, costs a quarter of the checks).
+    at the world's resolution, and again at the fine one only where that ride gets out and its path
+    fails there: a blocked ride, the common case where the part is not on a wire, costs fewer
+    checks; on ATA general/11356 the body's rides took 16 s instead of 25 to 28 s).
     """
 
     step: float = 0.25

@@ -5,6 +5,8 @@ same --seed (in one process and in fresh ones), and no OMPL or nanobind noise on
 from __future__ import annotations
 
 import json
+import os
+import stat
 import subprocess
 import sys
 
@@ -301,3 +303,5 @@ def test_cli_plan_is_quiet():
                         "ompl-r3", "-o", "/dev/null"], cwd=REPO, capture_output=True, text=True, timeout=300)
     assert r.returncode == 0, r.stderr
     assert r.stderr.strip() == "" and r.stdout.strip() == ""
+    # written in place: a rename onto it (as root) would make /dev/null a plain file for everyone
+    assert stat.S_ISCHR(os.stat("/dev/null").st_mode)

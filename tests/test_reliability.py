@@ -915,6 +915,24 @@ def test_written_files_have_the_usual_mode(tmp_path):
     assert out.stat().st_mode & 0o777 == 0o666 & ~umask
 
 
+def test_a_plan_written_to_a_pipe_or_device_is_written_in_place(tmp_path):
+    """``-o`` may name a named pipe or a device (``/dev/stdout``, ``/dev/null``): the plan goes
+    through it, and it stays what it was (an atomic rename would put a plain file in its place)."""
+    import stat
+    import threading
+    p = plan(_small_bolted(), reproducible=True)
+    fifo = tmp_path / "plan.pipe"
+    os.mkfifo(fifo)
+    got = []
+    reader = threading.Thread(target=lambda: got.append(fifo.read_bytes()))
+    reader.start()
+    p.save(fifo)
+    reader.join(timeout=30)
+    assert got and got[0].decode() == p.dumps()
+    assert stat.S_ISFIFO(os.stat(fifo).st_mode)
+    assert [x.name for x in tmp_path.iterdir()] == ["plan.pipe"]
+
+
 _KILL_WRITER = r"""
 import sys, time
 from pathlib import Path

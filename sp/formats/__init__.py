@@ -73,8 +73,21 @@ def save(assembly: Assembly, path) -> None:
 
 
 def _atomic_write(path: Path, data: bytes) -> None:
+    """Write ``data`` to ``path`` through a temporary file and a rename, so that a reader never
+    sees half a file. A path that is not a regular file (``/dev/null``, ``/dev/stdout``, a named
+    pipe) is written in place: a rename would replace the device or pipe with a plain file (as
+    root, ``-o /dev/null`` used to turn /dev/null into a regular file for the whole machine)."""
     import os
+    import stat
     import tempfile
+    try:
+        mode = os.stat(path).st_mode
+    except OSError:
+        mode = None
+    if mode is not None and not stat.S_ISREG(mode) and not stat.S_ISDIR(mode):
+        with open(path, "wb") as f:
+            f.write(data)
+        return
     path.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
     try:
