@@ -924,7 +924,7 @@ def test_a_plan_written_to_a_pipe_or_device_is_written_in_place(tmp_path):
     fifo = tmp_path / "plan.pipe"
     os.mkfifo(fifo)
     got = []
-    reader = threading.Thread(target=lambda: got.append(fifo.read_bytes()))
+    reader = threading.Thread(target=lambda: got.append(fifo.read_bytes()), daemon=True)
     reader.start()
     p.save(fifo)
     reader.join(timeout=30)
