@@ -12,7 +12,8 @@ files; nothing is copied into the project).
 Per (problem, seed) and chain, one job in a process of its own, under ``--limit`` seconds (120):
 
 - ``sp``: the search, as ``sp plan`` runs it, with the chain ``straight, axis-path, follow,
-  ompl-se3`` (``follow``: along the centreline of a rod the part is threaded on, or round an arc;
+  hinge, ompl-se3`` (``follow``: along the centreline of a rod the part is threaded on, or round an
+  arc; ``hinge`` (since 2026-12-18, second stop): slide along a pin and swing about a hinge on it;
   then sp's set-up of RRTConnect: goal states from the straight exits, the pivot, the metric,
   a quick coarse pass, then stages of growing rotation), ``time_limit`` and ``query_time_limit`` =
   the limit, the tolerance of ``--tolerance`` (default sp's) (the importer lists the moving part
@@ -49,7 +50,7 @@ REPO = HERE.parent
 DATA = REPO.parent / "shared" / "data" / "ata-rotational"
 RESULTS = HERE / "results" / "ata.jsonl"
 CHAINS = ("sp", "baseline")
-SP_CHAIN = ("straight", "axis-path", "follow", "ompl-se3")
+SP_CHAIN = ("straight", "axis-path", "follow", "hinge", "ompl-se3")
 
 
 def problems(data: Path = DATA) -> list[str]:

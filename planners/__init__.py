@@ -2,6 +2,9 @@
 
 - ``straight`` (:mod:`planners.straight`): straight moves along the part's principal axes.
 - ``axis-path`` (:mod:`planners.axis_path`): multi-segment moves along principal axes.
+- ``follow`` (:mod:`planners.follow`): along the centreline of a rod, or round an arc.
+- ``hinge`` (:mod:`planners.hinge`): slide along a pin and swing about a hinge on it, or turn about
+  it (a screw).
 - ``ompl-se3`` / ``ompl-r3`` and named OMPL planners (:mod:`planners.ompl_se3`): sampling-based
   SE(3) and translation-only queries.
 

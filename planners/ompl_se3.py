@@ -76,7 +76,7 @@ from sp import geometry as g
 from sp.errors import PlanningError
 from sp.query import RemovalQuery, RemovalResult, Status, query_directions
 
-__all__ = ["OmplPlanner", "PLANNERS", "planner_class", "pivot_of", "Parametrisation", "shortcut",
+__all__ = ["OmplPlanner", "PLANNERS", "planner_class", "pivot_of", "held_box", "Parametrisation", "shortcut",
            "query_seed"]
 
 log = logging.getLogger("sp")
@@ -141,9 +141,9 @@ def _corners(box: g.Box) -> np.ndarray:
     return np.array([[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1]) for z in (lo[2], hi[2])])
 
 
-def pivot_of(world, name: str) -> np.ndarray:
-    """Where the part is held: the centre of the overlap of its box with the boxes of the present
-    parts it touches (the centre of its own box where it touches none)."""
+def held_box(world, name: str) -> g.Box | None:
+    """Where the part is held: the union of the overlaps of its box with the boxes of the present
+    parts it touches (each widened by two tolerances), or None where it touches none."""
     box = world.part_box(name)
     lo, hi = None, None
     pad = 2 * world.tolerance
@@ -157,9 +157,14 @@ def pivot_of(world, name: str) -> np.ndarray:
         if np.all(ihi >= ilo):
             lo = ilo if lo is None else np.minimum(lo, ilo)
             hi = ihi if hi is None else np.maximum(hi, ihi)
-    if lo is None:
-        return box.center
-    return 0.5 * (lo + hi)
+    return None if lo is None else g.Box(lo, hi)
+
+
+def pivot_of(world, name: str) -> np.ndarray:
+    """Where the part is held: the centre of :func:`held_box` (the centre of its own box where it
+    touches none)."""
+    held = held_box(world, name)
+    return world.part_box(name).center if held is None else 0.5 * (held.lo + held.hi)
 
 
 def _qrot(q, v) -> tuple[float, float, float]:

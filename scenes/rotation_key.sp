@@ -7,9 +7,11 @@
 % z 2.5..7.5), long along z, across the slot. Sliding frees nothing: the crossbar cannot pass the
 % slot until the key has turned by 90 degrees about its stem (the chamber leaves room for it to
 % turn: a circle of radius 3 about the stem), after which it leaves along +y. Straight and
-% axis-path moves fail; the OMPL planners in SE(3) find the turn.
+% axis-path moves fail; the OMPL planners in SE(3) find the turn, and so does the hinge planner
+% (a turn about the stem while sliding along it, found by a grid search).
 %
 %   sp plan scenes/rotation_key.sp --planner straight,axis-path,rrtconnect
+%   sp plan scenes/rotation_key.sp --planner straight,hinge
 
 partlist([key_1, base_1]).
 units(cm).
