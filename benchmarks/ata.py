@@ -3,6 +3,7 @@
     python benchmarks/ata.py run   [--problems general/11019,puzzle/aj] [--seeds 0-4] [--limit 120]
                                    [--chains sp,baseline] [--jobs 1] [--results benchmarks/results/ata.jsonl]
     python benchmarks/ata.py table [--results FILE ...] [--out FILE.md]   # default: ata.md next to the results
+                                   # (a run in several files counts once: the first file's)
 
 The data (``../shared/data/ata-rotational/``: 8 industrial two-part assemblies in ``general/`` and 7
 puzzles in ``puzzle/``) is not part of the project; each run imports it with
@@ -220,7 +221,13 @@ def run(args) -> int:
 
 def table(args) -> str:
     files = [args.results] if isinstance(args.results, str) else list(args.results)
-    recs = [r for f in files for r in _load(Path(f))]
+    recs, seen = [], set()
+    for f in files:  # a (problem, chain, seed) given by several files: the first file's record counts
+        for r in _load(Path(f)):
+            key = (r["problem"], r["chain"], r["seed"])
+            if key not in seen:
+                seen.add(key)
+                recs.append(r)
     args.results = files[0]
     if not recs:
         return "no results yet"
@@ -237,7 +244,8 @@ def table(args) -> str:
         ok = [r for r in rs if r.get("solved")]
         times = [r["seconds"] if r.get("solved") else r.get("limit", limit) for r in rs]
         med = statistics.median(times)
-        return f"{len(ok)}/{len(rs)}", f"{med:.1f}", med
+        mark = "*" if any(r.get("carried_from") for r in rs) else ""
+        return f"{len(ok)}/{len(rs)}{mark}", f"{med:.1f}", med
 
     lines = ["| problem | sp solved | sp median s | baseline solved | baseline median s | ratio |",
              "|---|---|---|---|---|---|"]
@@ -273,6 +281,9 @@ def table(args) -> str:
             "baseline: plain OMPL RRTConnect (OMPL's defaults, one goal along +z). Solved = a complete plan "
             "that sp.plan.check accepts.\n")
     text = head + "\n" + "\n".join(lines) + "\n"
+    if any(r.get("carried_from") for r in recs):
+        text += ("\n\\* carried over from an earlier run, not re-run here (each record names its source in "
+                 "`carried_from`).\n")
     out = Path(args.out) if args.out else Path(args.results).with_suffix(".md")
     out.write_text(text)
     return text

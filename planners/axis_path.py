@@ -30,7 +30,7 @@ import numpy as np
 
 from sp import geometry as g
 from sp.errors import PlanningError
-from sp.query import RemovalQuery, RemovalResult, Status, query_directions
+from sp.query import RemovalQuery, RemovalResult, Status, query_directions, refusal
 
 __all__ = ["AxisPathPlanner", "slide", "exit_distance_from"]
 
@@ -152,13 +152,9 @@ class AxisPathPlanner:
         t0 = time.perf_counter()
         world = query.world
         part = query.part
-        if not isinstance(part, str):
-            return RemovalResult(Status.BLOCKED, self.name, seconds=time.perf_counter() - t0,
-                                 tried=(f"{self.name} (groups move straight only)",))
-        if world.collisions(part, g.IDENTITY):
-            return RemovalResult(Status.INVALID_START, self.name, blockers=world.collisions(part, g.IDENTITY),
-                                 complete=True, seconds=time.perf_counter() - t0, checks=2,
-                                 tried=("start pose",))
+        refused = refusal(self.name, query, t0)
+        if refused is not None:
+            return refused
         dirs = self._directions(query)
         res = world.resolution
         deadline = time.monotonic() + min(query.time_left(), self.max_seconds)

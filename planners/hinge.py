@@ -21,8 +21,8 @@ The planner poses one small problem per **candidate** ``(slide axis d, rotation 
   times the world's resolution from the ends of the bearing inwards, both ends in turn, ``per_end``
   of them at each end: a part held at two places swings about the one it still bears on, near an
   end. The hinge must be found to within about the world's resolution (on 11356 the way out exists
-  for hinges within 0.015 of one point, 0.06 from an end of the bearing: a window 2.4 % of the
-  bearing's length); then the screw, one candidate about the bearing's centre.
+  for hinges 0.053 to 0.068 from one end of the bearing, a window 2.3 % of its length, and for none
+  of 12 others tried along it); then the screw, one candidate about the bearing's centre.
 
 Each candidate is a best-first search over the grid ``(i, j)`` -> pose: turn by ``j * dtheta``
 about ``a`` through ``c``, then slide by ``i * ds`` along ``d``, with ``ds`` the world's resolution
@@ -52,7 +52,7 @@ import numpy as np
 
 from sp import geometry as g
 from sp.errors import PlanningError
-from sp.query import RemovalQuery, RemovalResult, Status
+from sp.query import RemovalQuery, RemovalResult, Status, refusal
 
 from .ompl_se3 import _axis_lines, _bad_segments, _corners, shortcut
 
@@ -172,14 +172,10 @@ class HingePlanner:
         t0 = time.perf_counter()
         world = query.world
         part = query.part
-        if not isinstance(part, str):
-            return RemovalResult(Status.BLOCKED, self.name, seconds=time.perf_counter() - t0,
-                                 tried=(f"{self.name} (groups move straight only)",))
         c0 = world.counters.checks
-        hits = world.collisions(part, g.IDENTITY)
-        if hits:
-            return RemovalResult(Status.INVALID_START, self.name, blockers=hits, complete=True,
-                                 seconds=time.perf_counter() - t0, checks=1, tried=("start pose",))
+        refused = refusal(self.name, query, t0)
+        if refused is not None:
+            return refused
         deadline = time.monotonic() + min(query.time_left(), self.max_seconds)
         cands = candidates(world, part, query.directions, self.pivot_step, self.screws, self.per_end)
         blockers: set[str] = set()

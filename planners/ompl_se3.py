@@ -74,7 +74,7 @@ import numpy as np
 
 from sp import geometry as g
 from sp.errors import PlanningError
-from sp.query import RemovalQuery, RemovalResult, Status, query_directions
+from sp.query import RemovalQuery, RemovalResult, Status, query_directions, refusal
 
 __all__ = ["OmplPlanner", "PLANNERS", "planner_class", "pivot_of", "held_box", "Parametrisation", "shortcut",
            "query_seed"]
@@ -430,14 +430,10 @@ class OmplPlanner:
         t0 = time.perf_counter()
         world = query.world
         part = query.part
-        if not isinstance(part, str):
-            return RemovalResult(Status.BLOCKED, self.name, seconds=time.perf_counter() - t0,
-                                 tried=(f"{self.name} (groups move straight only)",))
         c0 = world.counters.checks
-        start_hits = world.collisions(part, g.IDENTITY)
-        if start_hits:
-            return RemovalResult(Status.INVALID_START, self.name, blockers=start_hits, complete=True,
-                                 seconds=time.perf_counter() - t0, checks=1, tried=("start pose",))
+        refused = refusal(self.name, query, t0)
+        if refused is not None:
+            return refused
         deadline = time.monotonic() + query.time_left()
         ob, og, ou = _ompl()
         blockers: set[str] = set()

@@ -98,6 +98,21 @@ class RemovalPlanner(Protocol):
     def plan(self, query: RemovalQuery) -> RemovalResult: ...
 
 
+def refusal(name: str, query: "RemovalQuery", t0: float) -> "RemovalResult | None":
+    """The answer of a single-part planner that cannot take this query, or None: a group of parts
+    (they move straight only), or a part that collides at its assembled pose (``INVALID_START``
+    with the parts it hits). ``t0``: the planner's ``time.perf_counter()`` at the start."""
+    from . import geometry as g
+    if not isinstance(query.part, str):
+        return RemovalResult(Status.BLOCKED, name, seconds=time.perf_counter() - t0,
+                             tried=(f"{name} (groups move straight only)",))
+    hits = query.world.collisions(query.part, g.IDENTITY)
+    if hits:
+        return RemovalResult(Status.INVALID_START, name, blockers=hits, complete=True,
+                             seconds=time.perf_counter() - t0, checks=1, tried=("start pose",))
+    return None
+
+
 def query_directions(query: "RemovalQuery", *, world_axes: bool = True, limit: int | None = None) -> list:
     """The query's directions as unit vectors, best first, then (``world_axes``) the six world
     axis directions, without repeats; at most ``limit``."""
