@@ -486,11 +486,18 @@ class Attribute(_Value):
 
 @dataclass(frozen=True, eq=False)
 class MeshData(_Value):
-    """A triangle mesh in the assembled pose: ``vertices`` ``(n, 3) float``, ``faces`` ``(m, 3) int``."""
+    """A triangle mesh in the assembled pose: ``vertices`` ``(n, 3) float``, ``faces`` ``(m, 3) int``.
+
+    ``closed`` is False for a surface the readers accepted although it does not enclose a volume
+    exactly (open, non-manifold, or with overlapping shells): collisions then use its triangles, and
+    its volume comes from an approximation (:func:`sp.mesh.mesh_approximation`). ``placement`` says
+    how the reader placed the file's geometry (for example the pose file of a data-set folder)."""
 
     vertices: np.ndarray
     faces: np.ndarray
     source: str | None = field(default=None, compare=False)
+    closed: bool = field(default=True, compare=False)
+    placement: str | None = field(default=None, compare=False)
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "vertices", _frozen(self.vertices, (3,)))

@@ -1,7 +1,8 @@
 """Mesh assemblies (sp.formats.meshdir): mesh folders, manifests, repair and rejection of bad meshes,
 the ATA importer, and parts that overlap as assembled (the world's pairwise allowance).
 
-The ATA tests read ``../shared/data/ata-rotational`` and skip, with a message, where it is absent.
+The ATA tests read ``../shared/data/ata-rotational``; they skip only where ``../shared`` itself is
+absent (a missing data folder inside it fails).
 """
 
 from __future__ import annotations
@@ -17,10 +18,12 @@ from sp.errors import SceneError
 from sp.formats import load
 from sp.formats import meshdir
 
-trimesh = pytest.importorskip("trimesh")
+import trimesh
+
+from conftest import needs_shared
 
 DATA = Path(__file__).resolve().parent.parent.parent / "shared" / "data" / "ata-rotational"
-needs_ata = pytest.mark.skipif(not DATA.is_dir(), reason=f"the ATA data is not at {DATA}")
+needs_ata = needs_shared  # skipped only where ../shared is absent; a missing ATA folder fails
 
 
 def cube(lo, hi) -> "trimesh.Trimesh":
@@ -180,13 +183,21 @@ def test_sliver_glued_to_a_body_is_dropped():
     assert m.is_watertight and m.volume == pytest.approx(1.0, rel=1e-6)
 
 
-def test_open_surface_is_rejected_with_a_clear_message(tmp_path):
+def test_open_surface_is_read_as_a_surface_with_a_warning(tmp_path, caplog):
+    """An open mesh is accepted with a warning that names the file (tests/test_open_mesh.py has the
+    rest); repair() itself stays strict."""
+    import logging
     c = cube((0, 0, 0), (1, 1, 1))
     keep = [i for i, n in enumerate(c.face_normals) if n[2] < 0.5 and n[0] < 0.5]  # two faces of the box gone
     path = tmp_path / "open.stl"
     trimesh.Trimesh(c.vertices, c.faces[keep], process=False).export(str(path))
+    with caplog.at_level(logging.WARNING, logger="sp"):
+        mesh = load(path).part("open").mesh
+    assert not mesh.closed and len(mesh.faces) == len(keep)
+    (msg,) = [r.getMessage() for r in caplog.records if "open.stl" in r.getMessage()]
+    assert "not closed and could not be repaired" in msg and "read as a surface" in msg
     with pytest.raises(SceneError, match="not closed and could not be repaired") as e:
-        load(path)
+        meshdir.repair(mesh.vertices, mesh.faces, str(path))
     assert "open.stl" in str(e.value)
 
 
@@ -252,14 +263,15 @@ def test_import_ata_writes_a_manifest_that_points_at_the_data(tmp_path):
 
 
 @needs_ata
-def test_import_ata_rotated_pose_uses_extrinsic_xyz(tmp_path):
-    """puzzle/az places 1.obj with a rotation: the vertices are R p + t with R from extrinsic x-y-z
-    Euler angles (scipy's 'xyz')."""
+def test_import_ata_rotated_pose_uses_tr_rrt_roll_pitch_yaw(tmp_path):
+    """puzzle/az places 1.obj with a rotation: the vertices are R p + t with R from tr-rrt's
+    roll-pitch-yaw (spatialmath's SE3.RPY(order="xyz"): R = Rx(c) Ry(b) Rz(a), scipy's 'zyx';
+    tests/test_anchor_folders.py shows that this reading fits and the x-y-z Euler one does not)."""
     from scipy.spatial.transform import Rotation
     asm = load(meshdir.import_ata(DATA / "puzzle" / "az", tmp_path))
     props = json.loads((DATA / "puzzle" / "az" / "properties.json").read_text())
     q = props["q2_start"]
-    R = Rotation.from_euler("xyz", q[3:]).as_matrix()
+    R = Rotation.from_euler("zyx", q[3:]).as_matrix()
     v0 = np.asarray(meshdir.load_mesh(DATA / "puzzle" / "az" / "1.obj").vertices)
     assert np.allclose(asm.part("1").mesh.vertices, v0 @ R.T + q[:3], atol=1e-9)
 
@@ -284,13 +296,16 @@ def test_ata_overlapping_pairs_start_valid_and_cannot_deepen(tmp_path, problem):
 
 
 @needs_ata
-def test_ata_az_overlaps_beyond_the_allowance_and_is_reported(tmp_path):
-    """puzzle/az overlaps by about 0.02 as assembled, more than the allowance the world gives at the
-    default tolerance: the planners report an invalid start (a larger --tolerance plans it)."""
+def test_ata_az_placed_by_its_convention_does_not_overlap(tmp_path):
+    """puzzle/az, placed with tr-rrt's roll-pitch-yaw, does not overlap as assembled (it did, by
+    about 0.02, when read as x-y-z Euler angles): its assembled pose is valid without an allowance,
+    and a straight pull is blocked by the other part, not refused at the start."""
     from planners.straight import StraightPlanner
     from sp.query import RemovalQuery, Status
     from sp.world import World
     asm = load(meshdir.import_ata(DATA / "puzzle" / "az", tmp_path))
     w = World(asm)
+    assert w.overlapping_pairs() == [] and w.allowances == {}
+    assert w.is_valid("1", g.IDENTITY)
     r = StraightPlanner().plan(RemovalQuery("1", w, (np.array([0.0, 0.0, 1.0]),)))
-    assert r.status is Status.INVALID_START and r.blockers == {"0"}
+    assert r.status is Status.BLOCKED and r.blockers == {"0"}

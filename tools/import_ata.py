@@ -2,15 +2,17 @@
 
     python tools/import_ata.py FOLDER [FOLDER ...] -o OUT_DIR
 
-Each FOLDER holds ``0.obj``, ``1.obj`` and ``properties.json`` (poses ``[x, y, z, rx, ry, rz]``,
-extrinsic x-y-z Euler angles in radians: ``q1`` places ``0.obj``, ``q2_start`` places ``1.obj``
-assembled). For one FOLDER the manifest is ``OUT_DIR/scene.toml``; for several,
-``OUT_DIR/<folder name>/scene.toml``. The manifests point at the data's OBJ files, which are not
-copied. Then, for example:
+Each FOLDER holds ``0.obj``, ``1.obj`` and ``properties.json`` (poses ``[x, y, z, a, b, c]``:
+``q1`` places ``0.obj``, ``q2_start`` places ``1.obj`` assembled; the angles are tr-rrt's
+roll-pitch-yaw, ``R = Rx(c) Ry(b) Rz(a)``, written to the manifest as quaternions). For one FOLDER
+the manifest is ``OUT_DIR/scene.toml``; for several, ``OUT_DIR/<folder name>/scene.toml``. The
+manifests point at the data's OBJ files, which are not copied. Then, for example:
 
     sp plan OUT_DIR/scene.toml --planner straight,axis-path,ompl-se3 --time-limit 120
 
-See :func:`sp.formats.meshdir.import_ata`.
+``sp plan FOLDER`` reads such a folder the same way without this step (the reading is shared:
+:func:`sp.formats.meshdir.folder_parts`); a manifest is for editing the scene (attributes, a pose
+changed by hand). See :func:`sp.formats.meshdir.import_ata`.
 """
 
 from __future__ import annotations
