@@ -5,7 +5,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.sp-installed
 
-.PHONY: demo test test-slow bench clean
+.PHONY: demo test test-slow mutate bench clean
 
 $(STAMP): pyproject.toml constraints.txt
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
@@ -19,11 +19,18 @@ demo: $(STAMP)
 	$(BIN)/sp check scenes/blocks_model.sp out/blocks_model.plan.json
 	$(BIN)/sp show scenes/blocks_model.sp --plan out/blocks_model.plan.json -o out/blocks_model.plan.html -o out/blocks_model.plan.png
 
+# two pytest-xdist workers, one test file each at a time (module fixtures and caches stay per file);
+# tests use their own tmp_path, never shared files. `-n 0` runs in one process.
+XDIST := -n 2 --dist loadfile
+
 test: $(STAMP)
-	$(BIN)/python -m pytest -q
+	$(BIN)/python -m pytest -q $(XDIST)
 
 test-slow: $(STAMP)
-	$(BIN)/python -m pytest -q -m slow
+	$(BIN)/python -m pytest -q $(XDIST) -m slow
+
+mutate: $(STAMP)
+	$(BIN)/python tools/mutate.py
 
 bench: $(STAMP)
 	$(BIN)/python benchmarks/run.py

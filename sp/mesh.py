@@ -30,7 +30,8 @@ from . import model as m
 from .errors import SceneError
 
 __all__ = ["Tessellation", "solid_manifold", "part_mesh", "part_manifold", "manifold_of", "manifold_errors",
-           "mesh_volume", "assembly_trimesh", "DEFAULT_TESSELLATION"]
+           "mesh_volume", "mesh_approximation", "approximate_solid", "assembly_trimesh",
+           "DEFAULT_TESSELLATION"]
 
 
 @dataclass(frozen=True)
@@ -502,10 +503,54 @@ def _primitive(p, sign: int, e: float, tess: Tessellation):
 # ----------------------------------------------------------------------------------------- trees
 
 
+#: The largest CSG tree sp meshes: Boolean operations nested at most this deep in one part ...
+MAX_CSG_DEPTH = 10_000
+#: ... and at most this many primitives in one part (each distinct primitive once per polarity, as
+#: :func:`sp.model.primitives` counts them). Beyond either, reading (``.sp``, IGES) and meshing give a
+#: SceneError. Within them, time depends on the geometry: manifold3d unites 10,000 disjoint boxes in
+#: about 2 s on a 2-core machine, but cuts 10,000 pockets into one plate in minutes.
+MAX_CSG_PRIMITIVES = 10_000
+
+
+def tree_depth(node) -> int:
+    """How deep Boolean operations nest in a tree (0 for a primitive); iterative, and linear in the
+    number of distinct nodes (a shared subtree is measured once)."""
+    depth: dict[int, int] = {}
+    stack: list[tuple[object, bool]] = [(node, False)]
+    while stack:
+        n, done = stack.pop()
+        if id(n) in depth:
+            continue
+        if not isinstance(n, m.Boolean):
+            depth[id(n)] = 0
+        elif done:
+            depth[id(n)] = 1 + max(depth[id(n.a)], depth[id(n.b)])
+        else:
+            stack.append((n, True))
+            stack.append((n.b, False))
+            stack.append((n.a, False))
+    return depth[id(node)]
+
+
+def check_tree(node, what: str = "the solid") -> None:
+    """A SceneError where a tree is beyond :data:`MAX_CSG_DEPTH` or :data:`MAX_CSG_PRIMITIVES`."""
+    if isinstance(node, m.Boolean):
+        d = tree_depth(node)
+        if d > MAX_CSG_DEPTH:
+            raise SceneError(f"{what} nests Boolean operations {d} deep; sp meshes trees up to "
+                             f"{MAX_CSG_DEPTH} deep")
+        k = len(m.primitives(node))
+        if k > MAX_CSG_PRIMITIVES:
+            raise SceneError(f"{what} has {k} primitives; sp meshes up to {MAX_CSG_PRIMITIVES} per part")
+
+
 def _operands(n) -> tuple[str, object, list]:
     """An n-ary view of a Boolean node: ``("add", None, [ops])`` for a union chain,
     ``("intersect", None, [ops])`` for an intersection chain, ``("subtract", first, [cavities])``
-    for a left-deep chain of differences ``((a - b1) - b2) - ...``."""
+    for a left-deep chain of differences ``((a - b1) - b2) - ...``. Union and intersection are
+    idempotent, so an operand that occurs more than once in a chain (the same node) is taken once:
+    manifold3d's batch of n copies of one solid costs about n^2, and a chain over shared subtrees
+    (``s1 = s0 + s0``, ``s2 = s1 + s1``, ...) would otherwise expand exponentially."""
     if isinstance(n, m.Difference):
         cavities = []
         x = n
@@ -515,9 +560,12 @@ def _operands(n) -> tuple[str, object, list]:
         cavities.reverse()
         return "subtract", x, cavities
     kind = m.Union if isinstance(n, m.Union) else m.Intersection
-    ops, stack = [], [n]
+    ops, stack, seen = [], [n], set()
     while stack:
         x = stack.pop()
+        if id(x) in seen:
+            continue
+        seen.add(id(x))
         if isinstance(x, kind):
             stack.append(x.b)
             stack.append(x.a)
@@ -536,6 +584,7 @@ def solid_manifold(node, *, erosion: float = 0.0, tess: Tessellation = DEFAULT_T
     mf = _mf()
     if erosion < 0:
         raise ValueError("erosion must be >= 0")
+    check_tree(node)
     out: dict[tuple, object] = {}
     stack: list[tuple[object, int, bool]] = [(node, 1, False)]
     while stack:
@@ -625,6 +674,16 @@ def manifold_of(vertices, faces):
 
 
 def _mesh_manifold(part: m.Part, erosion: float):
+    if not part.mesh.closed:
+        # a surface (open, or with overlapping shells): the solid is its stated approximation
+        man, _how = mesh_approximation(part.mesh)
+        if erosion > 0 and not man.is_empty():
+            out = man.to_mesh64()
+            av = np.asarray(out.vert_properties, dtype=np.float64)[:, :3]
+            af = np.asarray(out.tri_verts, dtype=np.int64)
+            eroded, _why = manifold_of(_shrink_along_normals(av, af, erosion), af)
+            man = eroded if eroded is not None else man
+        return man
     v = np.asarray(part.mesh.vertices, dtype=np.float64)
     if erosion > 0:
         v = _shrink_along_normals(v, part.mesh.faces, erosion)
@@ -635,21 +694,149 @@ def _mesh_manifold(part: m.Part, erosion: float):
     return man
 
 
+_APPROX: dict[int, tuple] = {}
+_SHELLS = "the union of its"
+
+
+def mesh_approximation(mesh: m.MeshData):
+    """``(manifold, how)``: the solid that stands for a mesh part's volume, and what it is.
+
+    A closed mesh is its own solid (``how`` = "the closed mesh"). A surface that the readers
+    accepted (``mesh.closed`` False) is approximated by the first of: the union of its shells,
+    where it is closed but its shells overlap; a copy with each hole capped by a fan of triangles,
+    where its open edges form simple loops; its convex hull. A flat surface has an empty solid
+    (volume 0). Cached per mesh."""
+    hit = _APPROX.get(id(mesh))
+    if hit is not None and hit[0] is mesh:
+        return hit[1], hit[2]
+    if mesh.closed:
+        man, why = manifold_of(mesh.vertices, mesh.faces)
+        if man is None:
+            raise SceneError(f"the mesh is not a closed manifold ({why})", path=mesh.source)
+        how = "the closed mesh"
+    else:
+        man, how = approximate_solid(mesh.vertices, mesh.faces)
+    if len(_APPROX) >= _CACHE_MAX:
+        _APPROX.clear()
+    _APPROX[id(mesh)] = (mesh, man, how)
+    return man, how
+
+
+def approximate_solid(vertices, faces, man=None):
+    """``(manifold, how)`` for a triangle surface that is not a single closed shell (see
+    :func:`mesh_approximation`). ``man``: the surface's manifold where the caller has built it."""
+    mf = _mf()
+    v = np.asarray(vertices, dtype=np.float64)
+    f = np.asarray(faces, dtype=np.int64)
+    size = float(np.max(np.ptp(v, axis=0))) if len(v) else 0.0
+    floor = 1e-9 * size ** 3
+    if man is None:
+        man, _why = manifold_of(v, f)
+    if man is not None:
+        comps = man.decompose()
+        vols = [float(c.volume()) for c in comps]
+        if len(comps) > 1 and min(vols) > 0:
+            union = mf.Manifold.batch_boolean(comps, mf.OpType.Add)
+            if float(union.volume()) < sum(vols) - 1e-6 * sum(vols):
+                return union, f"{_SHELLS} {len(comps)} overlapping shells"
+        if float(man.volume()) > floor:
+            return man, "the closed mesh"
+    capped = _cap_holes(v, f)
+    if capped is not None:
+        cman, _why = manifold_of(*capped[:2])
+        if cman is not None and float(cman.volume()) > floor:
+            n = capped[2]
+            return cman, f"a copy with its {n} hole{'s' if n != 1 else ''} capped"
+    hull = mf.Manifold.hull_points(np.ascontiguousarray(v)) if len(v) >= 4 else mf.Manifold()
+    if float(hull.volume()) > floor:
+        return hull, "its convex hull"
+    return mf.Manifold(), "nothing (a flat surface: volume 0)"
+
+
+def _cap_holes(v: np.ndarray, f: np.ndarray):
+    """``(vertices, faces, holes)``: the surface with each loop of open edges closed by a fan about
+    the loop's centroid, wound against the loop's faces; None where the open edges are not simple
+    loops (an edge of more than two faces, a vertex on two loops) or there are none."""
+    e = np.concatenate([f[:, [0, 1]], f[:, [1, 2]], f[:, [2, 0]]])
+    _, inv, cnt = np.unique(np.sort(e, axis=1), axis=0, return_inverse=True, return_counts=True)
+    if len(cnt) == 0 or np.any(cnt > 2):
+        return None
+    open_ = e[cnt[inv.reshape(-1)] == 1]
+    if len(open_) == 0:
+        return None
+    nxt: dict[int, int] = {}
+    for a, b in open_.tolist():
+        if b in nxt:
+            return None
+        nxt[b] = a  # the cap runs along each open edge the other way
+    seen: set[int] = set()
+    verts, tris = [v], [f]
+    n = len(v)
+    holes = 0
+    for s in nxt:
+        if s in seen:
+            continue
+        loop = [s]
+        seen.add(s)
+        x = nxt[s]
+        while x != s:
+            if x in seen or x not in nxt:
+                return None
+            loop.append(x)
+            seen.add(x)
+            x = nxt[x]
+        if len(loop) < 3:
+            return None
+        verts.append(v[loop].mean(axis=0)[None])
+        tris.append(np.array([[n, loop[i], loop[(i + 1) % len(loop)]] for i in range(len(loop))],
+                             dtype=np.int64))
+        n += 1
+        holes += 1
+    return np.vstack(verts), np.vstack(tris), holes
+
+
 def _shrink_along_normals(v, faces, d):
-    """Vertices moved inward by ``d`` along their (area-weighted) normals."""
-    tri = v[faces]
-    fn = np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0])
-    vn = np.zeros_like(v)
-    for k in range(3):
-        np.add.at(vn, faces[:, k], fn)
-    ln = np.linalg.norm(vn, axis=1)
-    ln[ln == 0] = 1.0
-    return v - d * vn / ln[:, None]
+    """Vertices moved inward by ``d`` along their (area-weighted) normals.
+
+    Sane on surfaces too: a vertex whose faces' normals cancel (a fold, a sheet seen from both
+    sides, faces of zero area) has no inward direction and stays where it is, as does every vertex
+    of a surface with non-finite normals; a boundary vertex of an open surface moves along the
+    normal of the faces it has."""
+    v = np.asarray(v, dtype=np.float64)
+    faces = np.asarray(faces, dtype=np.int64)
+    if not d > 0 or len(faces) == 0:
+        return v
+    with np.errstate(over="ignore", invalid="ignore"):
+        tri = v[faces]
+        fn = np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0])
+        fa = np.linalg.norm(fn, axis=1)
+        vn = np.zeros_like(v)
+        va = np.zeros(len(v))
+        for k in range(3):
+            np.add.at(vn, faces[:, k], fn)
+            np.add.at(va, faces[:, k], fa)
+        ln = np.linalg.norm(vn, axis=1)
+        ok = np.isfinite(ln) & (ln > 1e-6 * va) & (ln > 0)
+    step = np.zeros_like(v)
+    step[ok] = vn[ok] / ln[ok, None]
+    return v - d * step
 
 
 def part_mesh(part: m.Part, *, erosion: float = 0.0, tess: Tessellation = DEFAULT_TESSELLATION):
-    """A part as a closed ``trimesh.Trimesh`` (vertices in double precision)."""
+    """A part as a ``trimesh.Trimesh`` (vertices in double precision): closed for a CSG tree or a
+    closed mesh. A mesh that is a surface (``MeshData.closed`` False) is its own triangles: eroded
+    along the vertex normals where it is closed and oriented (shells that overlap), and not eroded
+    where it is open, non-orientable or flat. An open surface has no inside to shrink towards: a
+    sheet, or a box without its lid, has parts on both sides of its faces, and moving its faces
+    along their normals would close the gap on one side. So a contact with an open surface keeps
+    only the other part's erosion (half the tolerance) as its margin."""
     import trimesh
+    if part.mesh is not None and not part.mesh.closed:
+        f = np.asarray(part.mesh.faces, dtype=np.int64)
+        _man, how = mesh_approximation(part.mesh)
+        d = erosion if how.startswith(_SHELLS) else 0.0
+        v = _shrink_along_normals(part.mesh.vertices, f, d)
+        return trimesh.Trimesh(v, f, process=False)
     man = part_manifold(part, erosion=erosion, tess=tess)
     mesh = man.to_mesh64()
     v = np.asarray(mesh.vert_properties, dtype=np.float64)[:, :3]
@@ -658,7 +845,8 @@ def part_mesh(part: m.Part, *, erosion: float = 0.0, tess: Tessellation = DEFAUL
 
 
 def mesh_volume(part: m.Part, tess: Tessellation = DEFAULT_TESSELLATION) -> float:
-    """The volume of a part's (nominal) mesh."""
+    """The volume of a part's (nominal) mesh; for a mesh that is a surface, the volume of its
+    approximation (:func:`mesh_approximation` says which)."""
     return float(part_manifold(part, tess=tess).volume())
 
 

@@ -4,11 +4,32 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import pytest
+
 REPO = Path(__file__).resolve().parent.parent
 """The repository root."""
 
 SCENES = REPO / "scenes"
 """The example scenes (``scenes/*.sp``)."""
+
+SHARED = REPO.parent / "shared"
+"""The shared folder beside the checkout (real test data in ``shared/data``). Tests that need it
+skip only when this folder itself is absent; a file missing inside it is a failure, and
+``.ci/run`` fails where the folder is absent."""
+
+needs_shared = pytest.mark.skipif(not SHARED.is_dir(), reason=f"the shared folder is not at {SHARED}")
+"""Mark a test that reads ``../shared``: skipped only where the folder itself is absent."""
+
+
+def shared_file(*parts: str) -> Path:
+    """A path under ``../shared``: skips where ``../shared`` is absent, fails where it is there but
+    the path is missing (a shipped file is never a reason to skip)."""
+    if not SHARED.is_dir():
+        pytest.skip(f"the shared folder is not at {SHARED}")
+    path = SHARED.joinpath(*parts)
+    assert path.exists(), f"{path} is missing from the shared folder"
+    return path
+
 
 DATA = REPO / "tests" / "data" / "sp"
 """The ``.sp`` test data: the seed's fragments (``seed_*.sp``) and one file per entity kind (``kinds/``)."""

@@ -16,7 +16,7 @@ from sp.world import World
 
 from conftest import SCENES, removal_query  # noqa: E402
 
-pytest.importorskip("fcl")
+import fcl  # noqa: F401 (a dependency: missing, it fails)
 
 from planners.axis_path import AxisPathPlanner, exit_distance_from, slide  # noqa: E402
 

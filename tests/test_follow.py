@@ -15,11 +15,11 @@ from sp.query import Status
 from sp.search import plan
 from sp.world import World
 
-pytest.importorskip("fcl")
+import fcl  # noqa: F401 (a dependency: missing, it fails)
 
 from planners.follow import FollowPlanner, fit_circle, trace_centreline  # noqa: E402
 
-from conftest import removal_query  # noqa: E402
+from conftest import needs_shared, removal_query  # noqa: E402
 
 REPO = Path(__file__).resolve().parent.parent
 SCENES = REPO / "scenes"
@@ -128,7 +128,7 @@ def test_screened_rides_cost_fewer_checks_and_still_pass_the_fine_check():
         assert w.outside_boundary("ring_1", r.path[-1])
 
 
-@pytest.mark.skipif(not ATA.is_dir(), reason="the ATA data (../shared/data/ata-rotational) is not here")
+@needs_shared
 @pytest.mark.parametrize("problem", ["general/06397", "general/08862", "general/09301"])
 def test_ata_assemblies_along_a_rod_and_round_an_arc(problem, tmp_path):
     """A clip on a bent rod, a wheel's hub on a rod with a sharp end bend, and a housing on a curved

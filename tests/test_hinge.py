@@ -14,12 +14,12 @@ from sp.query import Status, load_planners
 from sp.search import plan
 from sp.world import World
 
-pytest.importorskip("fcl")
+import fcl  # noqa: F401 (a dependency: missing, it fails)
 
 from planners.hinge import HingePlanner, candidates  # noqa: E402
 from planners.ompl_se3 import _bad_segments  # noqa: E402
 
-from conftest import removal_query  # noqa: E402
+from conftest import needs_shared, removal_query  # noqa: E402
 
 REPO = Path(__file__).resolve().parent.parent
 SCENES = REPO / "scenes"
@@ -110,7 +110,7 @@ def _group_query(world):
     return dataclasses.replace(removal_query(world, "key_1"), part=("key_1", "base_1"))
 
 
-@pytest.mark.skipif(not (ATA / "general" / "11356").is_dir(), reason="needs ../shared/data/ata-rotational")
+@needs_shared
 def test_ata_11356_slides_and_swings_about_the_end_of_its_pin(tmp_path):
     """The body on a pin with two collars (ATA general/11356): only a slide along the pin, a swing
     of about 20 degrees about a hinge near one end of its bearing, and a slide out frees it."""

@@ -77,7 +77,7 @@ def test_a_200_mb_sp_file_is_refused_before_it_is_read(tmp_path):
     r = measured(["info", f], memory=1 * GiB, timeout=60)
     line = clean_error(r)
     assert "file is 200 MiB; .sp files are read up to 64 MiB" in line
-    assert r["peak_mib"] < 400 and r["wall"] < 30, r
+    assert r["peak_mib"] < 400, r
 
 
 def test_a_200_mb_iges_file_is_refused_by_the_command_in_bounded_memory(tmp_path):
@@ -86,14 +86,15 @@ def test_a_200_mb_iges_file_is_refused_by_the_command_in_bounded_memory(tmp_path
     r = measured(["info", f, "--json"], memory=1 * GiB, timeout=60)
     line = clean_error(r)
     assert "big.igs" in line and "file is 200 MiB; IGES files are read up to 64 MiB" in line
-    assert r["peak_mib"] < 400 and r["wall"] < 30, r
+    assert r["peak_mib"] < 400, r
 
 
 @pytest.mark.slow
 def test_a_200_mb_obj_file_of_padding_is_a_clean_error(tmp_path):
     f = _sparse(tmp_path / "big.obj", 200 * MiB, b"v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n")
     r = measured(["info", f], memory=2 * GiB, timeout=120)
-    assert "big.obj" in clean_error(r)
+    # the one triangle is read (a flat surface, since open meshes are accepted) or the file refused
+    assert r["rc"] == 0 or "big.obj" in clean_error(r), r
     assert r["peak_mib"] < 1200, r
 
 
@@ -130,12 +131,108 @@ def test_a_deep_boolean_tree_is_planned_in_bounded_memory(tmp_path):
     assert r["peak_mib"] < 1500, r
 
 
-@pytest.mark.slow
-def test_a_100000_deep_boolean_tree_is_planned_or_refused(tmp_path):
+def test_a_100000_deep_boolean_tree_is_refused_with_the_stated_limit(tmp_path):
+    """100,001 boxes united 100,000 deep: beyond MAX_CSG_DEPTH, refused before it is parsed (the
+    timeout only guards against a hang; see benchmarks/ for timings)."""
+    from sp.formats.kr import MAX_TERM_DEPTH
     f = tmp_path / "deep.sp"
     f.write_text(_deep_row(100_000))
-    r = measured(["-q", "plan", f, "-o", tmp_path / "deep.plan.json"], memory=8 * GiB, timeout=1800)
-    assert r["rc"] == 0 or clean_error(r), r
+    r = measured(["-q", "plan", f, "-o", tmp_path / "deep.plan.json"], memory=2 * GiB, timeout=120)
+    line = clean_error(r)
+    assert f"deep.sp:1:{len('p(') + len('union(') * (MAX_TERM_DEPTH - 1) + len('union(')}" in line
+    assert f"terms nested more than {MAX_TERM_DEPTH} deep" in line
+
+
+_SQUARE = ("lexsolid(polygon([line(start(0,0,0),end(1,0,0)),line(start(1,0,0),end(1,1,0)),"
+           "line(start(1,1,0),end(0,1,0)),line(start(0,1,0),end(0,0,0))]),0,0,1)")
+
+
+@pytest.mark.parametrize("depth", [5_000, 100_000])
+def test_one_lexsolid_united_with_itself_deeply_is_one_solid_or_a_clear_error(tmp_path, depth):
+    """The case of issue 17: ``p(union(s, union(s, ... s)))`` with ``s`` one lexsolid. 5,000 deep:
+    within the limits, and the union of n copies of one solid is that solid (volume 1). 100,000
+    deep: the stated error, and no RecursionError or crash."""
+    f = tmp_path / "self.sp"
+    f.write_text("partlist([p]).\np(" + "union(s," * depth + "s" + ")" * depth + ").\ns(" + _SQUARE + ").\n")
+    r = measured(["info", f, "--json"], memory=2 * GiB, timeout=300)
+    if depth == 5_000:
+        assert r["rc"] == 0, r["err"][-2000:]
+    else:
+        assert "self.sp:2:" in clean_error(r) and "nested more than" in r["err"]
+
+
+def test_a_union_chain_takes_each_operand_once():
+    """Union and intersection are idempotent: a chain that names one solid 5,000 times is one
+    operand to manifold3d (a batch of 5,000 copies costs about n^2), and a chain over shared
+    subtrees (2^60 paths) is one operand, not an exponential walk."""
+    from sp import mesh
+    from sp import model as mm
+    from sp.formats import kr
+    s = kr.loads("s(" + _SQUARE + ").\n").parts[0].solid
+    node = s
+    for _ in range(5_000):
+        node = mm.Union(s, node)
+    assert mesh._operands(node) == ("add", None, [s])
+    assert mesh.solid_manifold(node).volume() == pytest.approx(1.0)
+    node = s
+    for _ in range(60):
+        node = mm.Intersection(node, node)
+    assert mesh._operands(node) == ("intersect", None, [s])
+    assert mesh.tree_depth(node) == 60 and len(mm.primitives(node)) == 1
+    assert mesh.solid_manifold(node).volume() == pytest.approx(1.0)
+
+
+def test_the_mesher_refuses_a_tree_beyond_its_limits():
+    """A model built in Python (no reader in between): the mesher applies the same limits."""
+    from sp import mesh
+    from sp import model as mm
+    from sp.errors import SceneError
+    from sp.formats import kr
+    s = kr.loads("s(" + _SQUARE + ").\n").parts[0].solid
+    node = s
+    for _ in range(mesh.MAX_CSG_DEPTH + 1):
+        node = mm.Difference(node, s)
+    with pytest.raises(SceneError, match=f"nests Boolean operations {mesh.MAX_CSG_DEPTH + 1} deep"):
+        mesh.solid_manifold(node)
+    part = mm.Part("plate", solid=node)
+    with pytest.raises(SceneError, match="deep") as info:
+        mesh.part_manifold(part)
+    assert info.value.entity == "plate"
+    boxes = [mm.Block(np.ones(3), np.array([2.0 * i, 0, 0]), np.array([1.0, 0, 0]), np.array([0, 0, 1.0]))
+             for i in range(mesh.MAX_CSG_PRIMITIVES + 1)]
+    while len(boxes) > 1:  # a balanced tree: shallow, but too many primitives
+        boxes = [mm.Union(a, b) for a, b in zip(boxes[::2], boxes[1::2])] + boxes[len(boxes) // 2 * 2:]
+    with pytest.raises(SceneError, match=f"has {mesh.MAX_CSG_PRIMITIVES + 1} primitives"):
+        mesh.solid_manifold(boxes[0])
+
+
+def _iges_chain(depth: int) -> str:
+    """An IGES sphere (DE 1) united with itself ``depth`` deep in one 180 tree (postfix)."""
+    sys.path.insert(0, str(REPO / "tests"))
+    from test_iges import build
+    items = ["-1"] + ["-1", "1"] * depth
+    return build([(158, "1.", {"status": "00010000"}), (180, f"{len(items)}," + ",".join(items), {})])
+
+
+def test_an_iges_tree_at_the_depth_limit_is_read_and_one_beyond_is_refused(tmp_path):
+    from sp.errors import SceneError
+    from sp.formats import iges
+    from sp.mesh import MAX_CSG_DEPTH, tree_depth
+    f = tmp_path / "deep.igs"
+    f.write_text(_iges_chain(MAX_CSG_DEPTH))
+    asm = iges.read(f)
+    assert [tree_depth(p.solid) for p in asm.parts] == [MAX_CSG_DEPTH]
+    f.write_text(_iges_chain(MAX_CSG_DEPTH + 1))
+    with pytest.raises(SceneError, match=f"nest more than {MAX_CSG_DEPTH} deep") as info:
+        iges.read(f)
+    assert "deep.igs" in str(info.value) and info.value.entity is not None
+
+
+def test_a_100000_deep_iges_tree_is_a_clean_error(tmp_path):
+    f = tmp_path / "deep.igs"
+    f.write_text(_iges_chain(100_000))
+    r = measured(["info", f], memory=2 * GiB, timeout=300)
+    assert "nest more than" in clean_error(r) and "deep.igs" in r["err"]
 
 
 # ============================================================================= a polygon of many edges

@@ -26,8 +26,9 @@ SCENES = REPO / "scenes"
 
 
 def need_shared():
-    if not SHARED.is_dir():
-        pytest.skip(f"the real IGES files are not here ({SHARED}); they come with the shared folder")
+    """The real IGES files of ``../shared/data/iges``: skip only where ``../shared`` is absent."""
+    from conftest import shared_file
+    shared_file("data", "iges")
 
 
 def kr():
@@ -518,10 +519,7 @@ def test_a_part_that_depends_on_a_brep_solid_is_an_error():
 
 
 def _blocks():
-    path = SCENES / "blocks_model.sp"
-    if not path.exists():
-        pytest.skip("scenes/blocks_model.sp is not there yet")
-    return kr().read(path)
+    return kr().read(SCENES / "blocks_model.sp")
 
 
 def test_writer_layout_is_valid_fixed_format():
@@ -559,8 +557,6 @@ def test_blocks_model_round_trip_sp_igs_sp():
 
 def test_kept_blocks_model_igs_is_the_writers_output():
     path = SCENES / "blocks_model.igs"
-    if not path.exists():
-        pytest.skip("scenes/blocks_model.igs is not there yet")
     asm = _blocks()
     assert path.read_text() == iges.dumps(asm)
     assert iges.read(path) == asm
@@ -570,11 +566,8 @@ def test_kept_blocks_model_igs_is_the_writers_output():
 def test_plan_of_blocks_model_igs_is_the_plan_of_blocks_model_sp():
     """The issue's first "must show": the same plan from the .igs as from the .sp (the fast tests
     show the models are equal; this one plans both)."""
-    pytest.importorskip("fcl", reason="planning needs python-fcl")
     import sp
     igs = SCENES / "blocks_model.igs"
-    if not igs.exists():
-        pytest.skip("scenes/blocks_model.igs is not there yet")
     a = sp.plan(sp.load(SCENES / "blocks_model.sp")).to_json()
     b = sp.plan(sp.load(igs)).to_json()
     assert a["steps"] and a["steps"] == b["steps"] and a["complete"] == b["complete"]
@@ -676,8 +669,7 @@ def test_round_trip_small_scenes(name):
 
 def test_round_trip_every_scene_in_scenes():
     scenes = sorted(SCENES.glob("*.sp"))
-    if not scenes:
-        pytest.skip("no scenes yet")
+    assert len(scenes) >= 3, scenes  # the project ships its example scenes
     for path in scenes:
         asm = kr().read(path)
         if any(p.solid is None for p in asm.parts):
@@ -859,8 +851,12 @@ def test_real_nentity_lists_what_was_skipped():
 
 
 @pytest.mark.parametrize("name", ["OCC8842_cylinder_Ideas.igs", "OCC8842_cone_Ideas.igs", "bug33327.igs"])
-def test_real_occt_brep_files_name_entity_186(name):
+def test_real_occt_brep_files_name_entity_186(name, monkeypatch):
+    """Without the extra sp[cad], sp's own reader names the B-rep entities it cannot translate
+    (with OpenCASCADE they are read: tests/test_cad.py)."""
     need_shared()
+    from sp.formats import occ
+    monkeypatch.setattr(occ, "available", lambda: False)
     with pytest.raises(SceneError, match=r"manifold solid B-rep object \(186\)") as e:
         iges.read(SHARED / "occt" / name)
     assert "cannot be read" in str(e.value) and e.value.entity.startswith("DE ")
@@ -868,8 +864,10 @@ def test_real_occt_brep_files_name_entity_186(name):
         assert "'bann' (DE 353), 'bann_2' (DE 357), 'bann_3' (DE 361), 'bann_4' (DE 365)" in str(e.value)
 
 
-def test_real_catia_surface_file_says_what_it_holds():
+def test_real_catia_surface_file_says_what_it_holds(monkeypatch):
     need_shared()
+    from sp.formats import occ
+    monkeypatch.setattr(occ, "available", lambda: False)  # without the extra sp[cad]
     with pytest.raises(IgesError, match="no solids.*144 trimmed surface"):
         iges.read(SHARED / "occt/OCC8842_cylinder_CATIA.igs")
 
@@ -953,3 +951,25 @@ def test_mutated_files_give_only_scene_errors_with_a_place(text):
         iges.reads_entities(text, "mutated.igs")
     except SceneError:
         pass
+
+
+# ------------------------------------------------------------------------- names a user may choose
+
+CAD_NAMES = ("block", "model", "union", "part", "partlist", "Bolt M6", "it's", "x(y),z;", "Part-1.2")
+
+
+def test_part_and_subpart_names_of_any_text_round_trip(tmp_path):
+    """Part names come from CAD: reserved words of .sp (block, union), capitals, spaces, quotes and
+    the IGES delimiters all survive IGES and then .sp (issue 16)."""
+    asm = _blocks()
+    renamed = m.Assembly(tuple(m.Part(n, solid=p.solid, attributes=p.attributes)
+                               for n, p in zip(CAD_NAMES + tuple(asm.names[len(CAD_NAMES):]), asm.parts)),
+                         units=asm.units)
+    back = iges.reads(iges.dumps(renamed))
+    assert back.names == renamed.names and back == renamed
+    # and on through .sp: the names read back as they were
+    again = kr().loads(kr().dumps(back))
+    assert again.names == renamed.names and again == renamed
+    f = tmp_path / "named.igs"
+    iges.write(renamed, f)
+    assert iges.read(f).names[:len(CAD_NAMES)] == CAD_NAMES

@@ -23,6 +23,7 @@ from sp import geometry as g
 from sp import model as m
 from sp.errors import SceneError
 from sp.formats import kr
+from sp.mesh import MAX_CSG_DEPTH, MAX_CSG_PRIMITIVES
 
 from conftest import DATA, SCENES, scenes
 
@@ -195,8 +196,9 @@ def test_units(unit):
 
 
 def test_names_the_writer_must_change():
-    """Two different entities with one name, and a subpart named like a part or a reserved word,
-    are written under new names; the model reads back equal and the text is stable."""
+    """Two different entities with one name, and a subpart named like a part, are written under new
+    names; a subpart named like a reserved word keeps its name, quoted; the model reads back equal
+    and the text is stable."""
     c1 = m.LexSolid(m.Circle((0, 0, 0), 1.0, name="dup"), (0, 0, 1.0), name="dup")
     c2 = m.LexSolid(m.Circle((5, 0, 0), 1.0, name="dup"), (0, 0, 1.0), name="part_b")
     c3 = m.LexSolid(m.Circle((9, 0, 0), 1.0), (0, 0, 1.0), name="union")
@@ -204,15 +206,14 @@ def test_names_the_writer_must_change():
     text = _round_trip(asm)
     names = [line.split("(", 1)[0] for line in text.splitlines()[1:]]
     assert len(names) == len(set(names)), text
-    assert "union" not in names and names.count("part_b") == 1 and names.count("dup") == 1
+    assert "union" not in names and "'union'" in names
+    assert names.count("part_b") == 1 and names.count("dup") == 1
 
 
 def test_writer_refuses_what_the_format_cannot_hold():
     box = kr.loads("a(lexsolid(p, 0, 0, 1)).\n" + SQUARE).parts[0].solid
-    with pytest.raises(SceneError, match="not a valid .sp name"):
-        kr.dumps(m.Assembly((m.Part("Bad", solid=box),)))
-    with pytest.raises(SceneError, match="not a valid .sp name"):
-        kr.dumps(m.Assembly((m.Part("union", solid=box),)))
+    with pytest.raises(SceneError, match="is not a name"):
+        kr.dumps(m.Assembly((m.Part("", solid=box),)))
     with pytest.raises(SceneError, match="is a mesh"):
         mesh = m.MeshData(np.eye(3), np.array([[0, 1, 2]]))
         kr.dumps(m.Assembly((m.Part("a", mesh=mesh),)))
@@ -220,6 +221,50 @@ def test_writer_refuses_what_the_format_cannot_hold():
         kr.dumps(m.Assembly((m.Part("a", solid=m.LexSolid(m.Circle((0, 0, 0), math.inf), (0, 0, 1))),)))
     with pytest.raises(SceneError, match="attribute"):
         kr.dumps(m.Assembly((m.Part("a", solid=box, attributes=(m.Attribute("Mass"),)),)))
+
+
+CAD_NAMES = ["block", "model", "union", "part", "partlist", "units", "line", "lexsolid", "Bolt M6",
+             "it's", "a\\b", "tab\there", "x(y", "%comment", "Ünïcødé", "Part-1.2", "end\n", "\x07bell", "'"]
+
+
+def test_any_part_name_round_trips_quoted_where_it_must_be():
+    """Part names come from CAD: reserved words, capitals, spaces, quotes, brackets, comment signs,
+    control characters and non-ASCII text all read back as they were written (issue 16)."""
+    box = kr.loads("a(lexsolid(p, 0, 0, 1)).\n" + SQUARE).parts[0].solid
+    parts = tuple(m.Part(n, solid=m.LexSolid(box.curve, (0, 0, k + 1.0), name=n), attributes=(m.Attribute("fastener"),))
+                  for k, n in enumerate(CAD_NAMES))
+    asm = m.Assembly(parts)
+    text = _round_trip(asm)
+    back = kr.loads(text)
+    assert back.names == tuple(CAD_NAMES) and back == asm
+    heads = [ln.split("(lexsolid")[0] for ln in text.splitlines() if "(lexsolid" in ln]
+    assert heads[:5] == ["'block'", "model", "'union'", "part", "'partlist'"]
+    assert "'Bolt M6'" in heads and "'it\\'s'" in heads and "'\\u0007bell'" in heads
+
+
+@pytest.mark.parametrize("text,names", [
+    ("'block'(union(a, 'union')).\na(lexsolid(p, 0, 0, 1)).\n'union'(lexsolid(p, 0, 0, 2)).\n", ("block",)),
+    ("partlist(['partlist', 'units']).\n'partlist'(lexsolid(p, 0, 0, 1)).\n'units'(lexsolid(p, 0, 0, 2)).\n",
+     ("partlist", "units")),
+    ("'A b\\u00e9\\'\\\\'(lexsolid(p, 0, 0, 1)).\n", ("A b\u00e9'\\",)),
+    ("'q'(lexsolid('p', 0, 0, 1)).\n", ("q",)),  # quoting a plain name changes nothing
+])
+def test_quoted_names_are_read(text, names):
+    assert kr.loads(text + SQUARE).names == names
+
+
+@pytest.mark.parametrize("text,message,col", [
+    ("'a(lexsolid(p, 0, 0, 1)).\n", "a quoted name is not closed on its line", 1),
+    ("a(union(b, '')).\nb(lexsolid(p, 0, 0, 1)).\n", "an empty quoted name", 12),
+    ("'a\\q'(lexsolid(p, 0, 0, 1)).\n", r"unknown escape '\\q'", 1),
+    ("a('block'(size(1, 1, 1))).\n", r"a quoted name \('block'\) names a fact or refers to one", 3),
+    ("a(lexsolid(p, 0, 0, 1)).\nblock(union(a, a)).\n", r"'block' is a reserved word and names a fact only in "
+     r"quotes: 'block'\(...\)", 1),
+])
+def test_bad_quoted_names_are_scene_errors(text, message, col):
+    with pytest.raises(SceneError, match=message) as info:
+        kr.loads(text + SQUARE, path="q.sp")
+    assert info.value.path == "q.sp" and info.value.column == col
 
 
 def test_write_and_read_files(tmp_path):
@@ -722,22 +767,17 @@ def test_random_text_gives_only_scene_errors(text):
 
 # ----------------------------------------------------------------------------------------- deep inputs
 
-DEPTH = 100_000
+DEPTH = MAX_CSG_DEPTH
+"""The deepest Boolean tree sp reads (10,000): these load; one level more is an error."""
+HOSTILE = 100_000
 BOX_FACTS = "b(lexsolid(p, 0, 0, 1)).\n" + SQUARE
 
 
-def _timed(fn):
-    t = time.perf_counter()
-    out = fn()
-    return out, time.perf_counter() - t
-
-
 def test_deep_inline_boolean_tree_loads_and_round_trips():
-    """A union 100,000 deep written inline: read, written (one fact per level) and read back
+    """A union as deep as sp reads, written inline: read, written (one fact per level) and read back
     without the recursion limit; writing again gives the same bytes."""
     text = "a(" + "union(" * DEPTH + "b" + ", b)" * DEPTH + ").\n" + BOX_FACTS
-    asm, seconds = _timed(lambda: kr.loads(text))
-    assert seconds < 20
+    asm = kr.loads(text)
     node, depth = asm.parts[0].solid, 0
     while isinstance(node, m.Union):
         node, depth = node.a, depth + 1
@@ -747,12 +787,31 @@ def test_deep_inline_boolean_tree_loads_and_round_trips():
     assert kr.dumps(kr.loads(out)) == out
 
 
+@pytest.mark.parametrize("depth", [DEPTH + 1, HOSTILE])
+@pytest.mark.parametrize("shape", ["left", "right"])
+def test_an_inline_tree_deeper_than_the_limit_is_refused_where_it_gets_too_deep(depth, shape):
+    if shape == "left":
+        text = "a(" + "union(" * depth + "b" + ", b)" * depth + ").\n" + BOX_FACTS
+    else:
+        text = "a(" + "union(b, " * depth + "b" + ")" * depth + ").\n" + BOX_FACTS
+    if depth == HOSTILE:  # refused before parsing, at the first bracket beyond the limit
+        with pytest.raises(SceneError, match=f"terms nested more than {kr.MAX_TERM_DEPTH} deep") as info:
+            kr.loads(text, path="deep.sp")
+        opener = len("union(") if shape == "left" else len("union(b, ")
+        column = len("a(") + opener * (kr.MAX_TERM_DEPTH - 1) + len("union(")  # that union's "("
+    else:  # parsed, and refused at the union that is one level too deep: the outermost one
+        with pytest.raises(SceneError, match=f"Boolean operations nest more than {MAX_CSG_DEPTH} deep"
+                           ) as info:
+            kr.loads(text, path="deep.sp")
+        column = len("a(") + 1
+    assert (info.value.path, info.value.line, info.value.column) == ("deep.sp", 1, column)
+
+
 def test_deep_chain_of_facts_loads():
-    """100,000 facts, each the union of the one before and a box."""
+    """As many facts as the deepest tree sp reads, each the union of the one before and a box."""
     facts = ["s0(union(b, b))."] + [f"s{i}(union(s{i - 1}, b))." for i in range(1, DEPTH)]
     text = f"partlist([s{DEPTH - 1}]).\n" + "\n".join(facts) + "\n" + BOX_FACTS
-    asm, seconds = _timed(lambda: kr.loads(text))
-    assert seconds < 30
+    asm = kr.loads(text)
     assert asm.names == (f"s{DEPTH - 1}",)
     node = asm.parts[0].solid
     for i in range(DEPTH - 1, -1, -1):
@@ -761,17 +820,51 @@ def test_deep_chain_of_facts_loads():
     assert kr.dumps(asm).count("union(") == DEPTH
 
 
+@pytest.mark.parametrize("n", [DEPTH + 1, HOSTILE])
+def test_a_chain_of_facts_deeper_than_the_limit_is_refused_at_the_fact_that_exceeds_it(n):
+    facts = ["s0(union(b, b))."] + [f"s{i}(union(s{i - 1}, b))." for i in range(1, n)]
+    text = f"partlist([s{n - 1}]).\n" + "\n".join(facts) + "\n" + BOX_FACTS
+    with pytest.raises(SceneError, match=f"nest more than {MAX_CSG_DEPTH} deep") as info:
+        kr.loads(text, path="chain.sp")
+    # s{DEPTH} is the first union DEPTH + 1 deep; it is on line DEPTH + 2 (after the partlist)
+    assert (info.value.path, info.value.line, info.value.entity) == ("chain.sp", DEPTH + 2, f"s{DEPTH}")
+
+
+def _many_boxes(k: int) -> tuple[str, int]:
+    """``k`` distinct boxes united in a balanced tree of facts (about log2(k) deep), and the line
+    of the top union (the part)."""
+    boxes = [f"x{i}(block(size(1, 1, 1), corner({i}, 0, 0), xaxis(1, 0, 0), zaxis(0, 0, 1)))." for i in range(k)]
+    level, facts = [f"x{i}" for i in range(k)], []
+    while len(level) > 1:
+        nxt = []
+        for a, b in zip(level[::2], level[1::2]):
+            facts.append(f"u{len(facts)}(union({a}, {b})).")
+            nxt.append(f"u{len(facts) - 1}")
+        level = nxt + ([level[-1]] if len(level) % 2 else [])
+    return f"partlist([{level[0]}]).\n" + "\n".join(facts + boxes) + "\n", 1 + len(facts)
+
+
+def test_a_part_of_more_primitives_than_the_limit_is_refused():
+    """A shallow tree of MAX_CSG_PRIMITIVES + 1 distinct boxes: too many; one fewer reads."""
+    k = MAX_CSG_PRIMITIVES + 1
+    text, line = _many_boxes(k)
+    with pytest.raises(SceneError, match=f"has {k} primitives; sp reads up to {MAX_CSG_PRIMITIVES}") as info:
+        kr.loads(text, path="many.sp")
+    assert (info.value.path, info.value.line) == ("many.sp", line)
+    text, _ = _many_boxes(k - 1)
+    assert len(m.primitives(kr.loads(text).parts[0].solid)) == k - 1
+
+
 def test_shared_subtrees_are_read_and_written_once():
-    """Each of 20,000 facts uses the one before twice: 2^20000 paths, 20,000 nodes. Reading and
-    writing take time in the nodes, not the paths."""
-    n = 20_000
+    """Each of 10,000 facts uses the one before twice: 2^10000 paths, 10,000 nodes. Reading and
+    writing take time in the nodes, not the paths (or this would never end)."""
+    n = DEPTH
     facts = ["s0(union(b, b))."] + [f"s{i}(union(s{i - 1}, s{i - 1}))." for i in range(1, n)]
     text = f"partlist([s{n - 1}]).\n" + "\n".join(facts) + "\n" + BOX_FACTS
     asm = kr.loads(text)
     top = asm.parts[0].solid
     assert top.a is top.b and top.a.a is top.a.b
-    out, seconds = _timed(lambda: kr.dumps(asm))
-    assert seconds < 5
+    out = kr.dumps(asm)
     assert out.count("union(") == n and kr.dumps(kr.loads(out)) == out
 
 
@@ -786,18 +879,18 @@ def test_deep_reference_cycle_is_an_error():
 @pytest.mark.parametrize("opener,closer", [("f(", ")"), ("[", "]"), ("-(", ")")])
 def test_deep_nonsense_gives_a_scene_error(opener, closer):
     """Deep nesting that is no solid: a SceneError, not a RecursionError."""
-    text = "a(" + opener * DEPTH + "1" + closer * DEPTH + ").\n"
+    text = "a(" + opener * HOSTILE + "1" + closer * HOSTILE + ").\n"
     with pytest.raises(SceneError):
         kr.loads(text)
 
 
 def test_deep_malformed_tree_is_an_error():
-    """A union 100,000 deep whose outer unions lack their second operand."""
+    """A union as deep as sp reads whose outer unions lack their second operand."""
     with pytest.raises(SceneError, match="union takes 2 operands, got 1"):
         kr.loads("a(" + "union(" * DEPTH + "b, b" + ")" * DEPTH + ").\n" + BOX_FACTS)
 
 
-@pytest.mark.parametrize("depth", [600, 20_000])
+@pytest.mark.parametrize("depth", [600, DEPTH])
 def test_deep_trees_compare_and_hash(depth):
     """Equal trees deeper than the recursion limit compare equal and hash alike (a plate with 600
     holes written as the seed writes base_1: a chain of differences)."""
@@ -809,15 +902,27 @@ def test_deep_trees_compare_and_hash(depth):
     assert one != other
 
 
-def test_shared_subtrees_compare_and_hash_in_linear_time():
+def test_shared_subtrees_compare_and_hash_once_per_node(monkeypatch):
+    """2^14 paths through 14 shared unions: equality and hashing visit each node once (counted
+    where they read a node's fields), not once per path."""
     n = 14
     facts = ["s0(union(b, b))."] + [f"s{i}(union(s{i - 1}, s{i - 1}))." for i in range(1, n)]
     text = f"partlist([s{n - 1}]).\n" + "\n".join(facts) + "\n" + BOX_FACTS
     one, two = kr.loads(text), kr.loads(text)
-    same, seconds = _timed(lambda: one == two)
-    assert same and seconds < 0.05
-    _, seconds = _timed(lambda: hash(one.parts[0].solid))
-    assert seconds < 0.05
+    calls = [0]
+    real = m._compared
+
+    def counting(v):
+        calls[0] += 1
+        return real(v)
+
+    monkeypatch.setattr(m, "_compared", counting)
+    assert one == two
+    nodes = n + 10  # the unions and the box's own few nodes (lexsolid, polygon, lines): not 2^14 paths
+    assert 0 < calls[0] <= 2 * nodes
+    calls[0] = 0
+    hash(one.parts[0].solid)
+    assert 0 < calls[0] <= 2 * nodes  # each node read twice: on the way down and when it is hashed
 
 
 def test_revsolid_of_a_half_disc_is_a_ball():

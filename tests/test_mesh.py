@@ -258,6 +258,19 @@ def test_eroded_box_shrinks_by_e_on_every_side():
     assert tm.volume == pytest.approx((2 - 2 * E) * (1 - 2 * E) * (3 - 2 * E), rel=1e-9)
 
 
+def test_eroded_block_primitive_shrinks_and_its_cavity_grows_by_e():
+    """The block extension (IGES 150) erodes like a lexsolid: material in by e on every side, a
+    cavity out by e (the contact rule depends on the sign; a mutation check flips it)."""
+    tm = mesh.part_mesh(_part(BLOCK, "blk"), erosion=E)
+    np.testing.assert_allclose(tm.bounds, [[-5 + E] * 3, [5 - E] * 3], atol=1e-9)
+    assert tm.volume == pytest.approx((10 - 2 * E) ** 3, rel=1e-9)
+    hollow = ("s(block(size(4, 4, 4), corner(-2, -2, -2), xaxis(1, 0, 0), zaxis(0, 0, 1))).\n"
+              "c(block(size(2, 2, 2), corner(-1, -1, -1), xaxis(1, 0, 0), zaxis(0, 0, 1))).\n"
+              "h(difference(s, c)).")
+    assert mesh.part_mesh(_part(hollow, "h"), erosion=E).volume == pytest.approx((4 - 2 * E) ** 3 - (2 + 2 * E) ** 3,
+                                                                                rel=1e-9)
+
+
 def _oblique_face_distances(erosion):
     """The distances of the vertices of polygon.sp's oblique_1 (x 5..7, y 0..1, swept along
     (1.5, -0.5, 2)) eroded by ``erosion`` to its six faces: the bottom, the top, the swept faces

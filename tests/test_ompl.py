@@ -23,8 +23,8 @@ from sp.world import World
 
 from conftest import REPO, SCENES, removal_query  # noqa: E402
 
-pytest.importorskip("ompl")
-pytest.importorskip("fcl")
+import ompl  # noqa: F401 (a dependency: missing, it fails)
+import fcl  # noqa: F401 (a dependency: missing, it fails)
 
 from planners import ompl_se3  # noqa: E402
 from planners.ompl_se3 import OmplPlanner, Parametrisation, _Space, shortcut  # noqa: E402

@@ -113,10 +113,11 @@ def test_json_round_trip(op, tmp_path):
 
 def test_unresolved_and_group_steps_round_trip():
     from sp.generators import ring_on_closed_bar
-    p = plan(ring_on_closed_bar(pairs=2), reproducible=True)
+    p = plan(ring_on_closed_bar(pairs=2), reproducible=True, planners=("straight",))
     d = json.loads(p.dumps())
     assert isinstance(d["steps"][0]["part"], list)
-    assert all(set(u) == {"parts", "reason", "blocked_by", "tried"} for u in d["unresolved"])
+    assert all(set(u) == {"part", "reason", "blocked_by", "tried", "planners", "seconds", "checks"}
+               for u in d["unresolved"])
     assert Plan.loads(p.dumps()).dumps() == p.dumps()
 
 
@@ -373,7 +374,8 @@ def test_check_rejects_tampered_assemblies_and_repairs():
     steps = list(a.steps[:2]) + [a.steps[0]]  # the base inserted twice
     assert any("twice" in m for m in check(blocks(), tampered(a, steps)).problems)
     wrong_way = [Step(s.part, "remove", s.path[::-1].copy(), s.planner, s.approach) for s in a.steps[:1]]
-    assert not check(blocks(), tampered(a, wrong_way)).ok
+    rep = check(blocks(), tampered(a, wrong_way))
+    assert "step 1 (base_1 remove): an assembly only inserts parts" in rep.problems, rep.problems
     steps = [a.steps[1], a.steps[2], a.steps[0]]  # inblock_1 and its bolt before the base
     rep = check(blocks(), tampered(a, steps))
     assert any("base_1 passes through" in m for m in rep.problems), rep.problems
@@ -381,8 +383,10 @@ def test_check_rejects_tampered_assemblies_and_repairs():
     steps = list(r.steps)
     steps[2], steps[3] = steps[3], steps[2]  # the bolt back before the block it holds
     rep = check(blocks(), tampered(r, steps))
-    assert not rep.ok, rep.problems
-    assert not check(blocks(), tampered(r, r.steps[:2])).ok  # never put back
+    assert "step 4 (inblock_1 insert): inblock_1 passes through sbolt_5" in rep.problems, rep.problems
+    assert any("reverse order of removal" in m for m in rep.problems), rep.problems
+    rep = check(blocks(), tampered(r, r.steps[:2]))  # never put back
+    assert "repair leaves parts out of the assembly: inblock_1, sbolt_5" in rep.problems, rep.problems
 
 
 def test_check_rejects_a_step_that_does_not_start_at_the_assembled_pose():
@@ -411,7 +415,10 @@ def test_tampering_through_json_is_caught_too():
     d = json.loads(good().dumps())
     d2 = copy.deepcopy(d)
     d2["steps"] = d2["steps"][::-1][:1]  # the base first
-    assert not check(blocks(), Plan.from_json(d2)).ok
+    assert d2["steps"][0]["part"] == "base_1"
+    rep = check(blocks(), Plan.from_json(d2))
+    assert any(m.startswith("step 1 (base_1 remove): base_1 passes through inblock_1") for m in rep.problems), \
+        rep.problems
 
 
 def test_check_rejects_an_inflated_tolerance():
@@ -425,3 +432,43 @@ def test_check_rejects_an_inflated_tolerance():
     inflated = check(blocks(), replace(tampered(p, [through]), tolerance=0.6))
     assert any("topblock_1" in m and ("passes through" in m or "tolerance" in m) for m in inflated.problems), \
         inflated.problems
+
+
+def test_parts_named_like_keywords_round_trip_through_sp_and_the_plan(tmp_path):
+    """A part named ``block``, ``model``, ``union`` or ``part`` (or anything else CAD gives) is a
+    name like any other: through ``.sp``, the plan JSON and its check (issue 16)."""
+    from sp import model as m
+    rename = {"base_1": "block", "inblock_1": "model", "sblock_1": "union", "topblock_1": "part",
+              "overhang_1": "Overhang 1 (left)"}
+    asm = blocks()
+    named = m.Assembly(tuple(m.Part(rename.get(p.name, p.name), solid=p.solid, attributes=p.attributes)
+                             for p in asm.parts), units=asm.units)
+    f = tmp_path / "named.sp"
+    kr.write(named, f)
+    back = sp.load(f)
+    assert back.names == named.names and back == named
+    p = plan(back, reproducible=True)
+    assert p.complete
+    q = Plan.loads(p.dumps())
+    assert [s.part for s in q.steps] == [s.part for s in p.steps]
+    assert set(rename.values()) <= {s.part for s in q.steps}
+    rep = check(back, q)
+    assert rep.ok, rep.problems
+    # the same plan as with the original names, step for step
+    want = [rename.get(s.part, s.part) for s in good().steps]
+    assert [s.part for s in q.steps] == want
+
+
+def test_check_tests_the_motion_between_poses_not_only_the_poses():
+    """Both poses of the segment are free; the motion between them passes through two bolts. The
+    segment turns (by 1e-7 rad: a millionth of the tolerance at the model's size), so the check
+    must sample the motion itself, not sweep a pure translation from the assembled pose."""
+    p = good()
+    s = p.steps[index(p, "topblock_1")]
+    q = g.quat_from_axis_angle((0, 0, 1), 1e-7)
+    path = np.array([g.IDENTITY, g.pose((0, 0, 0), q), g.pose((5.4, 0, 0), q)])
+    from sp.world import World
+    w = World(blocks())
+    assert not w.collisions("topblock_1", path[1]) and not w.collisions("topblock_1", path[2])
+    rep = check(blocks(), tampered(p, [Step("topblock_1", "remove", path, s.planner, np.array([1.0, 0, 0]))]))
+    assert any("topblock_1 passes through sbolt_1, sbolt_2" in m for m in rep.problems), rep.problems

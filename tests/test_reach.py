@@ -17,8 +17,8 @@ from functools import lru_cache
 import numpy as np
 import pytest
 
-pytest.importorskip("torch")
-pytest.importorskip("pytorch_kinematics")
+import torch  # noqa: F401 (a dependency: missing, it fails)
+import pytorch_kinematics  # noqa: F401 (a dependency: missing, it fails)
 
 import sp  # noqa: E402
 from sp import geometry as g  # noqa: E402
@@ -361,7 +361,12 @@ def test_blocks_model_every_step_reachable_and_checked():
         assert r["reachable"] is True and r["name"] == "ur5e"
         assert len(r["joints"]) == len(s.path) and all(len(q) == 6 for q in r["joints"])
         assert np.all(robot.within_limits(np.array(r["joints"])))
-        assert r["tool"] == ("socket_19mm" if s.part.startswith(("sbolt", "lbolt")) else r["tool"])
+        # a fastener (the bolts) is turned out with the socket that fits its head; any other part is
+        # gripped or held by suction, never by a socket
+        if s.part.startswith(("sbolt", "lbolt")):
+            assert r["tool"] == "socket_19mm", (s.part, r["tool"])
+        else:
+            assert r["tool"] in ("parallel_gripper", "suction_cup"), (s.part, r["tool"])
     assert {s.robot["tool"] for s in p.steps} >= {"socket_19mm", "parallel_gripper"}
     rep = sp.check(asm, p)
     assert rep.ok, rep.problems

@@ -18,9 +18,9 @@ import sp
 from sp import geometry as g
 from sp.plan import Plan, Step, Unresolved
 
-pytest.importorskip("matplotlib")
-pytest.importorskip("plotly")
-pytest.importorskip("PIL")
+import matplotlib  # noqa: F401 (a dependency: missing, it fails)
+import plotly  # noqa: F401 (a dependency: missing, it fails)
+import PIL  # noqa: F401 (a dependency: missing, it fails)
 
 import sp.viz as viz  # noqa: E402
 from PIL import Image, ImageSequence  # noqa: E402
@@ -271,7 +271,6 @@ def _robot_plan(plan, joints):
 
 
 def test_robot_links_from_forward_kinematics(asm, plan, tmp_path):
-    pytest.importorskip("pytorch_kinematics")
     rp = _robot_plan(plan, [0.0] * 6)
     f = viz.frame_at(asm, rp, 1, at=0.5)
     links = f.robot.links

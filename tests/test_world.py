@@ -18,7 +18,7 @@ from sp import model as m
 from sp.generators import bolt, box, cylinder
 from sp.world import World, default_tolerance
 
-pytest.importorskip("fcl")
+import fcl  # noqa: F401 (a dependency: missing, it fails)
 
 Y = np.array([0.0, 1.0, 0.0])
 

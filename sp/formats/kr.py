@@ -15,6 +15,16 @@ sp extends the grammar, where IGES has entities the seed's grammar lacks, with t
     torus(major(r1), minor(r2), center(...), axis(...))
     ellipsoid(lengths(a, b, c), center(...), xaxis(...), zaxis(...))
 
+Names. A name is written plain (``bolt_1``: a lowercase letter, then letters, digits and ``_``)
+or quoted, between single quotes (``'Bolt M6'``, ``'block'``, ``'Part-1.2'``). A quoted name may
+hold any character but a line break; inside it ``\\'`` stands for a quote, ``\\\\`` for a backslash,
+``\\n``, ``\\t`` and ``\\r`` for those control characters and ``\\uXXXX`` (four hex digits) for
+any other character. A quoted name is always a name, never a keyword: the reserved words (the
+solids, curves and fields such as ``block``, ``union``, ``line``, ``center``) and ``partlist`` and
+``units`` name a fact only when quoted (``'block'(union(a, b)).``), and a quoted name cannot be a
+functor anywhere but at the head of a fact. The writer quotes exactly the names that need it, so
+any part name from CAD (the model's names are any non-empty text) round-trips.
+
 Geometric checks (lines that chain, planar polygons, zero lengths) use a tolerance of 1e-9 times
 the model size: the largest coordinate or length in the file (attribute values, envelopes, conic
 coefficients and angles do not count). An error about a curve that shows only in the plane a solid
@@ -24,8 +34,13 @@ solid.
 Writing gives one fact per line in the seed's layout (the part, then its subparts, curves and lines,
 depth-first); reading a written file and writing it again gives the same bytes.
 
-Parsing, reference resolution and writing are iterative, so a Boolean tree or a chain of references
-100,000 deep is read and written without hitting Python's recursion limit.
+Parsing, reference resolution and writing are iterative, so deep trees and long chains of
+references never reach Python's recursion limit. A small file must not buy unbounded work, so the
+reader states its limits and refuses what is beyond them with a SceneError naming the file and line:
+terms nest at most :data:`MAX_TERM_DEPTH` deep; a part's Boolean operations nest at most
+:data:`sp.mesh.MAX_CSG_DEPTH` (10,000) deep, counted through references; a part holds at most
+:data:`sp.mesh.MAX_CSG_PRIMITIVES` (10,000) distinct primitives. A union or intersection that names
+the same solid many times costs that solid once (they are idempotent).
 """
 
 from __future__ import annotations
@@ -42,8 +57,9 @@ import numpy as np
 from .. import geometry as g
 from .. import model as m
 from ..errors import SceneError
+from ..mesh import MAX_CSG_DEPTH, MAX_CSG_PRIMITIVES
 
-__all__ = ["read", "loads", "dumps", "write", "MAX_BYTES"]
+__all__ = ["read", "loads", "dumps", "write", "quote", "MAX_BYTES", "MAX_TERM_DEPTH"]
 
 log = logging.getLogger("sp")
 
@@ -51,6 +67,9 @@ log = logging.getLogger("sp")
 MAX_BYTES = 64 * 1024 * 1024
 #: Curves nest (composites of composites) at most this deep.
 MAX_CURVE_DEPTH = 64
+#: Terms (compound terms and lists) nest at most this deep: a Boolean tree written inline at the
+#: deepest that sp meshes, and room for the primitive inside it.
+MAX_TERM_DEPTH = MAX_CSG_DEPTH + 64
 
 _TOKEN = re.compile(
     r"""
@@ -59,10 +78,14 @@ _TOKEN = re.compile(
   | (?P<comment>%[^\n]*)
   | (?P<num>(?:[0-9]+(?:\.[0-9]+)?|\.[0-9]+)(?:[eE][+-]?[0-9]+)?)
   | (?P<name>[a-z][A-Za-z0-9_]*)
+  | (?P<qname>'(?:[^'\\\n]|\\[^\n])*')
   | (?P<punct>[()\[\],.\-])
     """,
     re.VERBOSE,
 )
+_QUOTED_OR_COMMENT = re.compile(r"%[^\n]*|'(?:[^'\\\n]|\\[^\n])*'")
+_ESCAPE = re.compile(r"\\(u[0-9A-Fa-f]{4}|.)")
+_ESCAPES = {"\\": "\\", "'": "'", "n": "\n", "t": "\t", "r": "\r"}
 
 _BOOLEANS = {"union": m.Union, "intersection": m.Intersection, "difference": m.Difference}
 _PRIMS = {"lexsolid", "revsolid", "block", "wedge", "cylinder", "cone", "sphere", "torus", "ellipsoid"}
@@ -103,6 +126,7 @@ class _Fact:
     line: int
     col: int
     kind: str = ""  # 'line', 'curve', 'solid', 'partlist', 'units'
+    quoted: bool = False  # its name was written in quotes: a name, never a keyword
 
 
 class _Source:
@@ -144,6 +168,9 @@ def _tokens(src: _Source):
                 raise src.error(f"names start with a lowercase letter, not {ch!r}", line, col)
             if ch == "+":
                 raise src.error("unexpected '+': numbers have no plus sign (write 1.5, not +1.5)", line, col)
+            if ch == "'":
+                raise src.error("a quoted name is not closed on its line (names in quotes end with ')",
+                                line, col)
             if ch.isalpha():
                 raise src.error(f"unexpected {ch!r}", line, col)
             raise src.error(f"unexpected character {ch!r}", line, col)
@@ -165,10 +192,51 @@ def _tokens(src: _Source):
             yield ("num", text[pos:end], line, pos - line_start + 1)
         elif kind == "name":
             yield ("name", text[pos:end], line, pos - line_start + 1)
+        elif kind == "qname":
+            if end - pos == 2:
+                raise src.error("an empty quoted name ('')", line, pos - line_start + 1)
+            yield ("qname", _unquote(src, text[pos + 1:end - 1], line, pos - line_start + 1), line,
+                   pos - line_start + 1)
         else:
             yield (text[pos], text[pos], line, pos - line_start + 1)
         pos = end
     yield ("eof", "", line, pos - line_start + 1)
+
+
+def _unquote(src: _Source, body: str, line: int, col: int) -> str:
+    """The name a quoted name stands for (see the module's notes on names)."""
+    if "\\" not in body:
+        return body
+
+    def one(mt):
+        e = mt.group(1)
+        if e in _ESCAPES:
+            return _ESCAPES[e]
+        if len(e) == 5:
+            return chr(int(e[1:], 16))
+        raise src.error(f"unknown escape '\\{e}' in a quoted name (use \\\\, \\', \\n, \\t, \\r or "
+                        "\\uXXXX)", line, col)
+
+    return _ESCAPE.sub(one, body)
+
+
+def quote(name: str) -> str:
+    """A name as ``.sp`` text: plain where it is a plain name and no reserved word, else quoted."""
+    if _ATOM.match(name) and name not in _RESERVED and name not in ("partlist", "units"):
+        return name
+    out = []
+    for ch in name:
+        if ch == "\\":
+            out.append("\\\\")
+        elif ch == "'":
+            out.append("\\'")
+        elif ch in "\n\t\r":
+            out.append({"\n": "\\n", "\t": "\\t", "\r": "\\r"}[ch])
+        elif ord(ch) < 32 or 0x7f <= ord(ch) < 0xa0 or ord(ch) in (0x2028, 0x2029, 0x85):
+            out.append(f"\\u{ord(ch):04x}")
+        else:
+            out.append(ch)
+    return "'" + "".join(out) + "'"
 
 
 class _Parser:
@@ -176,6 +244,7 @@ class _Parser:
         self.src = src
         self.toks = _tokens(src)
         self.fact: str | None = None
+        self.at_head = False  # the next primary is a fact's head (the one place for a quoted functor)
         self.prev: tuple | None = None
         self.tok = next(self.toks)
 
@@ -226,7 +295,18 @@ class _Parser:
                 self.expect(")", "')' closing '-('")
                 return self.number(num, negative=not neg)
             raise self.err("expected a number after '-'")
+        if t[0] == "qname":
+            self.advance()
+            if self.tok[0] == "(":
+                if not self.at_head:
+                    raise self.err(f"a quoted name ({quote(t[1])}) names a fact or refers to one; it "
+                                   "cannot be a solid, curve or field", t)
+                self.at_head = False
+                self.advance()
+                return _T("term", t[1], [], t[2], t[3])
+            return _T("atom", t[1], None, t[2], t[3])
         if t[0] == "name":
+            self.at_head = False
             self.advance()
             if self.tok[0] == "(":
                 self.advance()
@@ -250,6 +330,9 @@ class _Parser:
                     if v.kind == "term":
                         raise self.err(f"'{v.value}()' needs arguments", (None, None, v.line, v.col))
                 else:
+                    if len(stack) >= MAX_TERM_DEPTH:
+                        raise self.err(f"terms nested more than {MAX_TERM_DEPTH} deep (sp reads Boolean "
+                                       f"trees up to {MAX_CSG_DEPTH} deep)", (None, None, v.line, v.col))
                     stack.append(v)
                     continue
             while True:
@@ -283,11 +366,13 @@ class _Parser:
         while self.tok[0] != "eof":
             self.fact = None
             t = self.tok
-            if t[0] != "name":
+            if t[0] not in ("name", "qname"):
                 got = repr(t[1])
                 raise self.err(f"expected the name of a fact, got {got}")
             self.fact = t[1]
+            self.at_head = True
             head = self.term()
+            self.at_head = False
             if head.kind != "term":
                 raise self.src.error(f"fact '{head.value}' needs arguments: {head.value}(...).",
                                      head.line, head.col, head.value)
@@ -300,7 +385,7 @@ class _Parser:
                                      p[2], p[3] + len(p[1]), self.fact)
             self.fact = None  # the token after the full stop belongs to the next fact
             self.advance()
-            out.append(_Fact(head.value, head.args, head.line, head.col))
+            out.append(_Fact(head.value, head.args, head.line, head.col, quoted=t[0] == "qname"))
         return out
 
 
@@ -338,9 +423,31 @@ def loads(text: str, path: str = "<string>") -> m.Assembly:
     if text.startswith("\ufeff"):  # a byte order mark some editors write: not part of the text
         text = text[1:]
     src = _Source(text, path)
+    _check_nesting(src)
     parser = _Parser(src)
     facts = parser.facts()
     return _Builder(src, facts).assembly()
+
+
+def _check_nesting(src: _Source) -> None:
+    """Refuse text whose brackets nest deeper than :data:`MAX_TERM_DEPTH` before parsing it: a
+    vectorised count of ``(``/``[`` minus ``)``/``]`` (comments blanked), so that a file nested
+    100,000 deep is refused in a fraction of a second, not after tokenizing everything up to the
+    point where the parser would find it."""
+    text = src.text
+    if text.count("(") + text.count("[") <= MAX_TERM_DEPTH:
+        return
+    if "%" in text or "'" in text:  # brackets in comments and quoted names do not nest
+        text = _QUOTED_OR_COMMENT.sub(lambda mt: " " * len(mt.group()), text)
+    raw = text.encode("utf-8")
+    b = np.frombuffer(raw, dtype=np.uint8)
+    step = (b == 40).view(np.int8) + (b == 91).view(np.int8) - (b == 41).view(np.int8) - (b == 93).view(np.int8)
+    depth = np.cumsum(step, dtype=np.int32)
+    over = np.argmax(depth > MAX_TERM_DEPTH)
+    if depth[over] > MAX_TERM_DEPTH:
+        line, col = src.where(len(raw[:over].decode("utf-8")))
+        raise src.error(f"terms nested more than {MAX_TERM_DEPTH} deep (sp reads Boolean trees up to "
+                        f"{MAX_CSG_DEPTH} deep)", line, col)
 
 
 #: Terms whose numbers are no lengths: they do not set the model's size (and so its tolerance).
@@ -355,7 +462,7 @@ def _model_size(facts: list[_Fact]) -> float:
     size = 0.0
     stack: list = []
     for f in facts:
-        if f.name not in _NOT_LENGTHS:
+        if f.quoted or f.name not in _NOT_LENGTHS:
             stack.extend(f.args)
     while stack:
         t = stack.pop()
@@ -383,6 +490,8 @@ class _Builder:
         self.curves: dict[str, object] = {}
         self.curve_busy: set[str] = set()
         self.solids: dict[str, object] = {}
+        #: how deep Boolean operations nest under each Boolean node built (by id; primitives: 0)
+        self.depth: dict[int, int] = {}
         self.referenced: set[str] = set()
         self.attrs: dict[str, tuple] = {}
         #: where each conic and composite was defined: id -> (curve, term, fact), for the errors
@@ -398,7 +507,7 @@ class _Builder:
         return self.src.error(msg, t.line, t.col, fname)
 
     def _register(self, f: _Fact):
-        if f.name == "partlist":
+        if f.name == "partlist" and not f.quoted:
             if self.partlist is not None:
                 raise self.err(f"second partlist (the first is on line {self.partlist.line})", f, f)
             if len(f.args) != 1 or f.args[0].kind != "list":
@@ -409,7 +518,7 @@ class _Builder:
             f.kind = "partlist"
             self.partlist = f
             return
-        if f.name == "units":
+        if f.name == "units" and not f.quoted:
             if self.units_fact is not None:
                 raise self.err(f"second units fact (the first is on line {self.units_fact.line})", f, f)
             if len(f.args) != 1 or f.args[0].kind != "atom":
@@ -421,8 +530,9 @@ class _Builder:
             self.units_fact = f
             self.units = f.args[0].value
             return
-        if f.name in _RESERVED:
-            raise self.err(f"'{f.name}' is a reserved word and cannot name a fact", f, f)
+        if f.name in _RESERVED and not f.quoted:
+            raise self.err(f"'{f.name}' is a reserved word and names a fact only in quotes: "
+                           f"{quote(f.name)}(...)", f, f)
         if f.name in self.facts:
             first = self.facts[f.name]
             raise self.err(f"'{f.name}' is defined twice (first on line {first.line})", f, f)
@@ -768,7 +878,13 @@ class _Builder:
                 t, ff, name = op[1], op[2], op[3]
                 b = values.pop()
                 a = values.pop()
-                values.append(_BOOLEANS[t.value](a, b, name=name))
+                d = 1 + max(self.depth.get(id(a), 0), self.depth.get(id(b), 0))
+                if d > MAX_CSG_DEPTH:
+                    raise self.err(f"Boolean operations nest more than {MAX_CSG_DEPTH} deep (counted "
+                                   "through references); sp reads trees up to that depth", t, ff)
+                node = _BOOLEANS[t.value](a, b, name=name)
+                self.depth[id(node)] = d
+                values.append(node)
         return values[-1]
 
     def extras(self, f: _Fact) -> tuple:
@@ -997,6 +1113,11 @@ class _Builder:
             if f.kind == "solid" and f.name not in names and self.attrs.get(f.name):
                 log.warning("%s:%d: attributes of '%s' are ignored (it is not a part)",
                             self.src.path, f.line, f.name)
+        for n in names:
+            k = len(m.primitives(self.solids[n]))
+            if k > MAX_CSG_PRIMITIVES:
+                raise self.err(f"part '{n}' has {k} primitives; sp reads up to {MAX_CSG_PRIMITIVES} per part",
+                               self.facts[n], self.facts[n])
         parts = tuple(m.Part(n, solid=self.solids[n], attributes=self.attrs.get(n, ())) for n in names)
         return m.Assembly(parts, units=self.units, source=self.src.path)
 
@@ -1022,6 +1143,13 @@ def _vec(name: str, v) -> str:
 _ATOM = re.compile(r"[a-z][A-Za-z0-9_]*\Z")
 
 
+def _check_name(s, what: str) -> str:
+    """A name the writer can write (quoted where it must be): any non-empty text."""
+    if not isinstance(s, str) or not s:
+        raise SceneError(f"{what} {s!r} is not a name (a name is non-empty text)")
+    return s
+
+
 def _check_atom(s: str, what: str, reserved_ok: bool = False) -> str:
     if not isinstance(s, str) or not _ATOM.match(s) or (s in _RESERVED and not reserved_ok):
         raise SceneError(f"{what} '{s}' is not a valid .sp name (a lowercase letter, then letters, "
@@ -1042,7 +1170,7 @@ class _Namer:
         if key in self.by_id:
             return self.by_id[key], False
         nm = getattr(obj, "name", None)
-        if nm is not None and _ATOM.match(nm) and nm not in _RESERVED and self.owner.get(nm, key) == key:
+        if isinstance(nm, str) and nm and self.owner.get(nm, key) == key:
             chosen = nm
         else:
             k = self.counters.get(prefix, 0)
@@ -1063,7 +1191,7 @@ def dumps(assembly: m.Assembly) -> str:
     """The ``.sp`` text of an assembly (CSG parts only)."""
     taken: set[str] = set()
     for p in assembly.parts:
-        _check_atom(p.name, "part name")
+        _check_name(p.name, "part name")
         if p.solid is None:
             raise SceneError(f"part '{p.name}' is a mesh; the .sp format holds CSG parts only "
                              "(write a mesh format instead)")
@@ -1078,7 +1206,7 @@ def dumps(assembly: m.Assembly) -> str:
     # part names own themselves first
     for p in assembly.parts:
         namer.owner[p.name] = -1
-    out: list[str] = [f"partlist([{', '.join(p.name for p in assembly.parts)}])."]
+    out: list[str] = [f"partlist([{', '.join(quote(p.name) for p in assembly.parts)}])."]
     if assembly.units is not None:
         out.append(f"units({assembly.units}).")
     namer.taken |= taken
@@ -1091,14 +1219,14 @@ def dumps(assembly: m.Assembly) -> str:
         if top.name == p.name or top.name is None or id(top) in namer.by_id or \
                 (top.name in namer.owner and namer.owner[top.name] not in (id(top),)):
             if id(top) in namer.by_id:
-                out.append(f"{p.name}({namer.by_id[id(top)]}{attrs}).")
+                out.append(f"{quote(p.name)}({quote(namer.by_id[id(top)])}{attrs}).")
             else:
                 namer.by_id[id(top)] = p.name
                 namer.owner[p.name] = id(top)
-                out.append(f"{p.name}({_body(top, namer, pending)}{attrs}).")
+                out.append(f"{quote(p.name)}({_body(top, namer, pending)}{attrs}).")
         else:
             ref, new = namer.name(top, "subpart")
-            out.append(f"{p.name}({ref}{attrs}).")
+            out.append(f"{quote(p.name)}({quote(ref)}{attrs}).")
             if new:
                 pending.append((ref, top))
         _emit(pending, namer, out)
@@ -1169,7 +1297,7 @@ def _emit(pending: list, namer: _Namer, out: list[str]) -> None:
     while stack:
         name, obj = stack.pop()
         kids: list = []
-        out.append(f"{name}({_body(obj, namer, kids)}).")
+        out.append(f"{quote(name)}({_body(obj, namer, kids)}).")
         stack.extend(reversed(kids))
 
 
@@ -1180,7 +1308,7 @@ def _body(obj, namer: _Namer, kids: list) -> str:
         nm, new = namer.name(x, prefix)
         if new:
             kids.append((nm, x))
-        return nm
+        return quote(nm)
 
     if isinstance(obj, m.Boolean):
         op = {m.Union: "union", m.Intersection: "intersection", m.Difference: "difference"}[type(obj)]

@@ -218,6 +218,9 @@ class Unreadable:
     reason: str
     entity_type: int = 0
     entity_de: int = 0
+    des: tuple[int, ...] = ()
+    """Every entity the part's top entity reaches (for a reader that translates the part itself:
+    OpenCASCADE for B-rep solids)."""
 
 
 @dataclass(frozen=True)
@@ -1063,8 +1066,11 @@ class _Translator:
         return out
 
     def _tree(self, de: int, p: _Params, name):
+        from ...mesh import MAX_CSG_DEPTH
+        depths = self.__dict__.setdefault("_csg_depth", {})  # DE of a tree -> its Boolean depth
         n = p.count(1, "number of items N", 1)
         stack: list = []
+        level: list[int] = []  # the Boolean depth of each item on the stack
         kids = []
         for k in range(2, 2 + n):
             v = p.int(k, f"item {k - 1}")
@@ -1075,6 +1081,7 @@ class _Translator:
                     raise p.error(f"operand DE {c} holds no solid", k)
                 kids.append(c)
                 stack.append(node)
+                level.append(depths.get(c, 0))
             elif v in (1, 2, 3):
                 if len(stack) < 2:
                     raise p.error(f"item {k - 1} (operator {v}) needs two operands, but only "
@@ -1082,6 +1089,12 @@ class _Translator:
                 b = stack.pop()
                 a = stack.pop()
                 stack.append((m.Union, m.Intersection, m.Difference)[v - 1](a, b))
+                d = 1 + max(level.pop(), level.pop())
+                if d > MAX_CSG_DEPTH:
+                    raise p.error(f"item {k - 1}: Boolean operations nest more than {MAX_CSG_DEPTH} deep "
+                                  "(through the trees this one references); sp reads trees up to that "
+                                  "depth", k)
+                level.append(d)
             else:
                 raise p.error(f"item {k - 1} is {v}: an operand is a negative DE pointer and an "
                               "operator is 1 (union), 2 (intersection) or 3 (difference)", k)
@@ -1089,6 +1102,7 @@ class _Translator:
             raise p.error(f"the postfix list leaves {len(stack)} results instead of one (an "
                           "operator is missing)" if stack else "the postfix list is empty", 1)
         self._add_size(de, *kids)
+        depths[de] = level[0]
         node = stack[0]
         if name is not None and isinstance(node, m.Boolean):
             node = replace(node, name=name)
@@ -1250,7 +1264,7 @@ class _Translator:
                 k += 1
                 cand = f"{u.name}_{k}"
             taken.add(cand)
-            bad.append(replace(u, name=cand))
+            bad.append(replace(u, name=cand, des=tuple(sorted(self._reach([u.de])))))
         unreadable = bad
         for de in [d for d, e in entries.items() if e.type == 184 and d not in referenced]:
             self._ok_roots.append(de)
@@ -1323,6 +1337,12 @@ class _Translator:
             except IgesError:
                 pass
         cands.append(fallback)
+        # the entity's own name property (406 form 15, which sp writes for a part whose name is not a
+        # plain .sp name) is kept as it is: .sp quotes any name, so names round-trip (issue 16). The
+        # subfigure's name, the 8-column DE label and the fallbacks become plain .sp names, as before.
+        own = self.name_of(de)
+        if own and own.strip() and own.isprintable():
+            return own.strip()
         for c in cands:
             a = _atom(c)
             if a:

@@ -133,6 +133,12 @@ def _is_signed_permutation(R) -> bool:
     return bool(np.all(np.isin(R, (-1.0, 0.0, 1.0))) and np.all(np.count_nonzero(R, axis=1) == 1))
 
 
+def _plain_name(name: str) -> str | None:
+    """The name the reader makes of a subfigure's name: a plain .sp name (see translate._atom)."""
+    from .translate import _atom
+    return _atom(name)
+
+
 def _ascii(name: str, what: str) -> str:
     if not all(32 <= ord(ch) < 127 for ch in name):
         raise IgesError(f"{what} {name!r} is not plain ASCII, which IGES strings must be")
@@ -362,6 +368,8 @@ class _Writer:
         root = self.solid(p.solid)
         d308 = self.add(_Entity(308, ["0", _holl(p.name), "1", str(root)], status=_DEF, label=p.name[:8]))
         props = [self.attribute(a) for a in p.attributes]
+        if _plain_name(p.name) != p.name:  # the reader keeps a 406 form 15 name as it is (issue 16)
+            props.insert(0, self.add(_Entity(406, ["1", _holl(p.name)], form=15, status=_PROP)))
         self.add(_Entity(408, [str(d308), "0.0", "0.0", "0.0", "1.0"], status=_INDEP,
                          label=p.name[:8], props=props))
 
