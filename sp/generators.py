@@ -17,8 +17,10 @@ arguments always give the same assembly (a ``numpy.random.Generator`` seeded wit
   With ``pairs=2`` each pair can still leave as one rigid body (a group move) while the other stays.
 - :func:`bolted_grid`: a grid of blocks bolted to a base plate (some cells hold two stacked blocks
   held by one longer bolt), with exactly ``n_parts`` parts, for the size benchmarks.
-- :func:`holds`: which parts each fastener's shank passes through, from the geometry alone (a bolt
-  must leave before the parts it holds).
+- :func:`bay`: a 16-part bolted equipment bay: boxes bolted to a base plate, a lid with pockets over
+  the heads of one box's bolts and two bolts of its own, and a counterbored bracket (issue 19).
+- :func:`holds`: which parts each fastener's shank passes into, from the geometry alone (a bolt
+  must leave before the parts it holds; :func:`sp.heuristics.fastened`, the one implementation).
 
 The building blocks :func:`box`, :func:`cylinder` and :func:`bolt` are public, for small scenes in
 tests.
@@ -33,7 +35,7 @@ import numpy as np
 from . import geometry as g
 from . import model as m
 
-__all__ = ["bolted_assembly", "ring_on_closed_bar", "bolted_grid", "holds", "filled", "box", "cylinder", "bolt",
+__all__ = ["bolted_assembly", "ring_on_closed_bar", "bolted_grid", "bay", "holds", "filled", "box", "cylinder", "bolt",
            "FASTENER"]
 
 #: The attribute that marks a bolt (``attributes([fastener])`` in a ``.sp`` file).
@@ -345,6 +347,81 @@ def bolted_grid(n_parts: int, seed: int = 0, *, pitch: float = 2.0) -> m.Assembl
     return m.Assembly(tuple(parts))
 
 
+# ----------------------------------------------------------------------------- equipment bay
+
+
+def bay() -> m.Assembly:
+    """A bolted equipment bay of 16 parts: a cover over bolt heads, with bolts of its own, and a
+    counterbored plate (``+z`` is up; every bolt has a shank of radius 1/4 and a head of radius
+    3/8 and height 1/4, and leaves along ``+z``).
+
+    - ``plate``: the base plate, x 0..16, y 0..12, z 0..1, with a blind hole 1/2 deep under each
+      bolt that holds something to it.
+    - ``box_a`` (x 1..5, z 1..4), ``box_b`` (x 6..10, z 1..3) and ``box_c`` (x 11..15, z 1..4), all
+      y 1..7, each bolted to the plate by two bolts (``box_a_bolt1``, ...) through holes of the
+      shank's radius, heads on the box's top (at x 3, 8, 12; y 2.5 and 5.5).
+    - ``lid``: a cover on ``box_c`` (x 11..15, y 1..7, z 4..4.75) with two pockets (radius 7/16,
+      5/16 deep) over the heads of ``box_c_bolt1`` and ``box_c_bolt2``, held down by its own
+      ``lid_bolt1`` and ``lid_bolt2`` (at x 14), which thread 1 deep into blind holes of ``box_c``.
+      The lid holds no bolt head in place by friction: once its own bolts are out it lifts
+      straight up, and only then can the box's bolts leave.
+    - ``bracket``: a counterbored plate (x 1..15, y 8..11, z 1..2) fastened to the plate by
+      ``bracket_bolt1`` and ``bracket_bolt2`` (at x 4 and 12, y 9.5) whose heads sit flush in
+      counterbores (radius 7/16, 1/4 deep) over clearance holes of the shank's radius.
+
+    What holds what (the shank rule of :func:`sp.heuristics.fastenings`): each box bolt holds its
+    box and ``plate`` (it threads into ``plate``), not ``lid``; each lid bolt holds ``lid`` and
+    ``box_c`` (it threads into ``box_c``); each bracket bolt holds ``bracket`` and ``plate`` (it
+    threads into ``plate``). A complete disassembly by straight moves: the lid bolts, the lid, the
+    other bolts, the boxes and the bracket, then the plate.
+    """
+    r_s, r_h, h_h = 0.25, 0.375, 0.25
+    r_pocket, d_pocket = 0.4375, 0.3125
+    up = np.array([0.0, 0.0, 1.0])
+    t_plate, depth = 1.0, 0.5
+    plate_holes: list = []
+    parts: list[m.Part] = []
+    bolts: list[m.Part] = []
+
+    def through(x, y, z0, z1):
+        return cylinder((x, y, z0 - _DELTA), (0.0, 0.0, z1 - z0 + 2 * _DELTA), r_s)
+
+    def into_plate(name, x, y, z_top):
+        bolts.append(m.Part(name, solid=bolt((x, y, z_top), up, z_top - t_plate + depth, r_s, r_h, h_h),
+                            attributes=(FASTENER,)))
+        plate_holes.append(cylinder((x, y, t_plate + _DELTA), (0.0, 0.0, -(_DELTA + depth)), r_s))
+
+    ys = (2.5, 5.5)
+    lid_depth = 1.0
+    for name, x0, x1, top, xb in (("box_a", 1.0, 5.0, 4.0, 3.0), ("box_b", 6.0, 10.0, 3.0, 8.0),
+                                  ("box_c", 11.0, 15.0, 4.0, 12.0)):
+        holes = [through(xb, y, t_plate, top) for y in ys]
+        if name == "box_c":
+            holes += [cylinder((14.0, y, top + _DELTA), (0.0, 0.0, -(_DELTA + lid_depth)), r_s) for y in ys]
+        parts.append(m.Part(name, solid=_minus(box((x0, 1.0, t_plate), (x1, 7.0, top)), holes)))
+        for i, y in enumerate(ys, 1):
+            into_plate(f"{name}_bolt{i}", xb, y, top)
+    # the lid over box_c: pockets over box_c's bolt heads, clearance holes for its own bolts
+    z0, z1 = 4.0, 4.75
+    lid_holes = [cylinder((12.0, y, z0 - _DELTA), (0.0, 0.0, _DELTA + d_pocket), r_pocket) for y in ys]
+    lid_holes += [through(14.0, y, z0, z1) for y in ys]
+    parts.append(m.Part("lid", solid=_minus(box((11.0, 1.0, z0), (15.0, 7.0, z1)), lid_holes)))
+    for i, y in enumerate(ys, 1):
+        bolts.append(m.Part(f"lid_bolt{i}", solid=bolt((14.0, y, z1), up, z1 - z0 + lid_depth, r_s, r_h, h_h),
+                            attributes=(FASTENER,)))
+    # the counterbored bracket: the heads sit flush in counterbores
+    b0, b1 = t_plate, t_plate + 1.0
+    seat = b1 - h_h
+    br_holes = []
+    for x in (4.0, 12.0):
+        br_holes += [cylinder((x, 9.5, seat), (0.0, 0.0, h_h + _DELTA), r_pocket), through(x, 9.5, b0, seat)]
+    parts.append(m.Part("bracket", solid=_minus(box((1.0, 8.0, b0), (15.0, 11.0, b1)), br_holes)))
+    for i, x in enumerate((4.0, 12.0), 1):
+        into_plate(f"bracket_bolt{i}", x, 9.5, seat)
+    plate = m.Part("plate", solid=_minus(box((0.0, 0.0, 0.0), (16.0, 12.0, t_plate)), plate_holes))
+    return m.Assembly(tuple([plate] + parts + bolts))
+
+
 # ------------------------------------------------------------------------- ground truth
 
 
@@ -355,7 +432,8 @@ def filled(node):
 
 
 def holds(assembly: m.Assembly, fasteners=None, rel: float = 1e-3) -> dict[str, tuple[str, ...]]:
-    """For each fastener, the parts its solid passes through: see :func:`sp.heuristics.fastened`
-    (the same knowledge the search uses)."""
+    """For each fastener, the parts its shank passes into (the part it threads into and the parts
+    it clamps; not a cover over its head): :func:`sp.heuristics.fastened`, the same knowledge and
+    the same code the search uses."""
     from .heuristics import fastened
     return fastened(assembly, fasteners, rel)

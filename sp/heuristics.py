@@ -10,6 +10,11 @@ previous experience.
 - **Previous experience** (:class:`Experience`): the blockers of every failed try, so that a part
   is retried only after one of its blockers has left.
 
+The fastening rule (:func:`fastenings`, :func:`fastened`) is not a heuristic but a physical
+constraint (threads, clamping), so it is exact: a fastener holds the parts its shank passes into,
+never a cover over its head. :func:`fastening_cycles` finds the deadlocks between that constraint
+and the blocking geometry, for the report.
+
 Nothing here moves parts or knows a planner.
 """
 
@@ -24,7 +29,8 @@ from . import geometry as g
 from . import model as m
 
 __all__ = ["principal_axes", "approach_directions", "envelopes", "Visible", "visibility",
-           "visibility_rays", "primitive_envelopes", "VisibilityIndex", "Experience", "fastened", "filled", "Failure", "direction_key", "envelope_blockers"]
+           "visibility_rays", "primitive_envelopes", "VisibilityIndex", "Experience", "fastened", "filled", "fastenings", "Fastening",
+           "fastener_shank", "fastening_cycles", "describe_cycle", "Failure", "direction_key", "envelope_blockers"]
 
 
 def principal_axes(part: m.Part) -> list[np.ndarray]:
@@ -173,13 +179,115 @@ def filled(node):
     return memo[id(node)]
 
 
-def fastened(assembly: m.Assembly, fasteners=None, rel: float = 1e-3) -> dict[str, tuple[str, ...]]:
+@dataclass(frozen=True)
+class Fastening:
+    """What one fastener holds, from the geometry (see :func:`fastenings`)."""
+
+    fastener: str
+    held: tuple[str, ...]
+    """The parts that cannot leave while the fastener is in place, in the assembly's order: every
+    part whose solid (holes filled) the *shank* passes into. That is the part it threads into and
+    the parts clamped between its head and that part (a plate with a clearance hole, a
+    counterbored plate whose counterbore takes the head)."""
+    threaded: str | None
+    """The held part the shank reaches deepest into, toward the tip: the part it threads into
+    (a blind hole's part, a nut). None for a fastener without a head (a pin or a stud: both ends
+    alike) or one that holds nothing."""
+    covers: tuple[str, ...]
+    """Parts whose solid (holes filled) shares volume with the *head* but not with the shank: a
+    cover whose pocket is over the head. They are not held: nothing threads them, and they leave
+    along the head's side like any part that lies over it."""
+    tip: tuple[float, float, float] | None
+    """The unit direction from the head toward the tip (the way the fastener goes in), or None
+    without a head."""
+    head_plane: float | None
+    """Where the head ends: the shank is the fastener's points ``x`` with ``dot(tip, x) >=
+    head_plane``."""
+
+
+def _axial_profile(fm, axis: np.ndarray, max_levels: int = 256):
+    """The fastener's cross-sections along ``axis``: ``(levels, areas, area_at)``, ``areas`` one per
+    interval between consecutive levels (the distinct heights of its vertices along the axis, at
+    the interval's middle) and ``area_at(h)`` the area at height ``h``."""
+    x, y, n = g.plane_frame(axis)
+    R = np.stack([x, y, n])
+    M = np.zeros((3, 4))
+    M[:, :3] = R
+    fz = fm.transform(M)
+    z = np.asarray(fz.to_mesh().vert_properties, dtype=np.float64)[:, 2]
+    lo, hi = float(z.min()), float(z.max())
+    span = hi - lo
+    if not span > 0:
+        return None, None, None
+    tol = 1e-7 * max(span, 1.0)
+    zs = np.sort(z)
+    keep = np.concatenate([[True], np.diff(zs) > tol])
+    levels = zs[keep]
+    if len(levels) > max_levels + 1:
+        levels = np.linspace(lo, hi, max_levels + 1)
+
+    def area_at(h: float) -> float:
+        return float(fz.slice(float(h)).area())
+
+    mids = 0.5 * (levels[:-1] + levels[1:])
+    return levels, np.array([area_at(h) for h in mids]), area_at
+
+
+def fastener_shank(fm, axis) -> tuple[np.ndarray, float] | None:
+    """``(tip, head_plane)`` of a headed fastener's manifold ``fm`` along ``axis`` (a principal
+    axis), or None when it has no head along that axis (a pin, a stud, or not its axis).
+
+    The head is the wider end: the run of cross-sections, from that end, whose area is above the
+    mean of the two end sections' areas (so a flange or a washer face under the head belongs to it,
+    and a reduced tip does not move it). The rest, the shank, must be prismatic along the axis (each
+    stretch between two vertex heights has the same cross-section at a quarter and at three
+    quarters of it), as a shank of extrusions or cylinders along the axis is and a part sliced
+    across its axis is not. ``tip`` is the unit direction from the head toward the other end; the
+    shank is the part of the fastener beyond ``head_plane`` along ``tip``."""
+    axis = g.unit(axis)
+    levels, areas, area_at = _axial_profile(fm, axis)
+    if levels is None or len(areas) < 2:
+        return None
+    a_lo, a_hi = float(areas[0]), float(areas[-1])
+    if abs(a_lo - a_hi) <= 0.05 * max(a_lo, a_hi):
+        return None
+    tau = 0.5 * (a_lo + a_hi)
+    if a_hi > a_lo:  # the head is at the top (+axis): walk down from it
+        k = len(areas) - 1
+        while k > 0 and areas[k] > tau:
+            k -= 1
+        shank = range(0, k + 1)
+        z_head = float(levels[k + 1])
+        tip, plane = -axis + 0.0, -z_head
+    else:
+        k = 0
+        while k < len(areas) - 1 and areas[k] > tau:
+            k += 1
+        shank = range(k, len(areas))
+        z_head = float(levels[k])
+        tip, plane = axis + 0.0, z_head
+    if any(areas[i] > tau for i in shank):
+        return None  # wider again beyond the head: not a head and a shank
+    for i in shank:
+        z0, z1 = float(levels[i]), float(levels[i + 1])
+        q1, q3 = area_at(0.75 * z0 + 0.25 * z1), area_at(0.25 * z0 + 0.75 * z1)
+        if abs(q1 - q3) > 0.02 * max(q1, q3, 1e-300):
+            return None
+    return tip, plane
+
+
+def fastenings(assembly: m.Assembly, fasteners=None, rel: float = 1e-3) -> dict[str, Fastening]:
     """Part attributes as knowledge (the seed's future work): for each fastener (a part with the
-    ``fastener`` attribute, or the names in ``fasteners``), the parts it holds: those whose solid,
-    with its holes filled, shares more than ``rel`` of the fastener's volume. A shank in a hole
-    holds the part; a head resting on a plate or a tip touching a face does not. A held part cannot
-    leave while its fastener is in place (threads are not modelled; the attribute says they are
-    there). Mesh parts are skipped."""
+    ``fastener`` attribute, or the names in ``fasteners``), what it holds (:class:`Fastening`).
+
+    The rule is a physical constraint (threads and clamping), so it is exact: a fastener holds the
+    parts its *shank* passes into, where a part counts when its solid with the holes filled shares
+    more than ``rel`` of the fastener's volume with the shank. The shank is the fastener beyond its
+    head (:func:`fastener_shank`) along the first of its three best principal axes along which one
+    end is wider; a fastener with no wider end (a pin, a stud) is all shank. So a bolt holds the
+    part it threads into and the plates it clamps (clearance holes, counterbores), but not a cover
+    whose pocket holds its head, and not a part that its head or tip merely touches. Threads are not modelled; the attribute says they are there. Mesh parts
+    (fasteners or held parts) are skipped."""
     from .mesh import part_manifold
     if fasteners is None:
         fasteners = [p.name for p in assembly.parts if p.has_attribute("fastener")]
@@ -187,24 +295,173 @@ def fastened(assembly: m.Assembly, fasteners=None, rel: float = 1e-3) -> dict[st
         return {}
     boxes = {p.name: g.part_envelope(p) for p in assembly.parts}
     fills: dict[str, object] = {}
-    out: dict[str, tuple[str, ...]] = {}
+    out: dict[str, Fastening] = {}
     for f in fasteners:
         fp = assembly.part(f)
         if fp.solid is None:
             continue
         fm = part_manifold(fp)
         vol = float(fm.volume())
-        held = []
+        # the first principal axis along which one end is wider (the head); a hex head's edges
+        # may outrank the bolt's axis, but along them neither end is wider
+        split = None
+        for ax in g.principal_axes(fp)[:3]:
+            split = fastener_shank(fm, ax)
+            if split is not None:
+                break
+        if split is None:
+            shank, head, tip, plane = fm, None, None, None
+        else:
+            tip, plane = split
+            shank = fm.trim_by_plane(tuple(float(c) for c in tip), float(plane))
+            head = fm - shank
+        held, covers, depth = [], [], {}
         for p in assembly.parts:
             n = p.name
             if n == f or p.solid is None or not boxes[f].overlaps(boxes[n]):
                 continue
             if n not in fills:
                 fills[n] = part_manifold(m.Part(n, solid=filled(p.solid)))
-            if float((fm ^ fills[n]).volume()) > rel * vol:
+            common = shank ^ fills[n]
+            if float(common.volume()) > rel * vol:
                 held.append(n)
-        out[f] = tuple(held)
+                if tip is not None:
+                    v = np.asarray(common.to_mesh().vert_properties, dtype=np.float64)[:, :3]
+                    depth[n] = float(np.max(v @ tip))
+            elif head is not None and float((head ^ fills[n]).volume()) > rel * vol:
+                covers.append(n)
+        threaded = None
+        if depth:
+            deepest = max(depth.values())
+            threaded = next(n for n in held if depth[n] >= deepest - 1e-9 * max(1.0, abs(deepest)))
+        out[f] = Fastening(f, tuple(held), threaded, tuple(covers),
+                           None if tip is None else tuple(float(c) for c in tip),
+                           None if plane is None else float(plane))
     return out
+
+
+def fastened(assembly: m.Assembly, fasteners=None, rel: float = 1e-3) -> dict[str, tuple[str, ...]]:
+    """For each fastener, the parts it holds (:attr:`Fastening.held` of :func:`fastenings`): the
+    part its shank threads into and the parts it clamps, not a cover over its head. A held part
+    cannot leave while its fastener is in place. Mesh parts are skipped."""
+    return {f: fa.held for f, fa in fastenings(assembly, fasteners, rel).items()}
+
+
+def _alternatives(b) -> list[frozenset]:
+    """A part's blockers as alternatives: a set of names is one, a list of sets is one per move."""
+    if isinstance(b, (str, bytes)):
+        raise TypeError("blockers are a set of part names or a list of such sets, not a string")
+    items = list(b)
+    if all(isinstance(x, str) for x in items):
+        return [frozenset(items)]
+    return [frozenset(x) for x in items]
+
+
+def fastening_cycles(held_by, blockers) -> list[tuple[tuple[str, str, str], ...]]:
+    """Deadlocks between the fastening constraint and the blocking geometry, for the report.
+
+    ``held_by`` maps a part to the fasteners that hold it (``{part: [fastener, ...]}``, as
+    :func:`fastened` gives them, turned round). ``blockers`` maps a part to what blocks its
+    straight moves: a set of part names (``{part: frozenset}``: one move's blockers, or the union of
+    all of them), or a list of such sets, one per direction tried (the part can leave once every
+    part of one of them has left). An empty set means the part is free; a part missing from both
+    maps is free.
+
+    First the parts that can never leave are found: repeatedly, a part leaves when none of its
+    fasteners is left and every blocker of one of its alternatives has left; what remains is stuck.
+    Among the stuck parts, each gets its edges: ``(part, "held by", fastener)`` for each stuck
+    fastener that holds it, and, when every alternative of it meets a stuck part,
+    ``(part, "blocked by", b)`` for the stuck parts ``b`` of its least blocked alternative (fewest
+    stuck blockers, then by name): the direction it would leave along if those left. So a bolt
+    under a cover that a rule wrongly holds is "blocked by" the cover (its way out), not by the
+    plate it threads into (the way it cannot go anyway).
+
+    Returns the cycles of that graph that use at least one "held by" edge (a deadlock that the
+    fastening rule takes part in: none of its parts can leave first): for each "held by" edge on a
+    cycle, the shortest cycle through it (breadth first), without repeats, so there are at most as
+    many cycles as "held by" edges. Each cycle is a tuple of ``(a, relation, b)`` triples,
+    ``relation`` being ``"held by"`` or ``"blocked by"``, each triple's ``b`` the next one's ``a``
+    and the last ``b`` the first ``a``; it starts at its "held by" edge that sorts first. The list
+    is sorted, and empty when no fastening deadlocks. Example (the lid of :func:`sp.generators.bay`
+    under the old rule that held a cover over bolt heads):
+    ``[(("lid", "held by", "box_c_bolt1"), ("box_c_bolt1", "blocked by", "lid")), ...]``.
+    :func:`describe_cycle` writes one as a line of text."""
+    holders: dict[str, set[str]] = {}
+    for p, fs in (held_by or {}).items():
+        if isinstance(fs, str):
+            fs = (fs,)
+        holders[p] = set(fs) - {p}
+    alts = {p: [a - {p} for a in _alternatives(b)] for p, b in (blockers or {}).items()}
+    nodes = set(holders) | set(alts)
+    for fs in holders.values():
+        nodes |= fs
+    for al in alts.values():
+        for a in al:
+            nodes |= a
+    gone: set[str] = set()
+    changed = True
+    while changed:
+        changed = False
+        for p in sorted(nodes - gone):
+            if holders.get(p, set()) - gone:
+                continue
+            al = alts.get(p)
+            if al is None or any(not (a - gone) for a in al):
+                gone.add(p)
+                changed = True
+    stuck = nodes - gone
+    edges: dict[str, dict[str, str]] = {}
+    held_edges = []
+    for p in sorted(stuck):
+        al = alts.get(p)
+        if al and all(a & stuck for a in al):
+            best = min((a & stuck for a in al), key=lambda s: (len(s), sorted(s)))
+            for b in sorted(best):
+                edges.setdefault(p, {})[b] = "blocked by"
+        for f in sorted(holders.get(p, set()) & stuck):
+            edges.setdefault(p, {})[f] = "held by"
+            held_edges.append((p, f))
+    seen: set[frozenset] = set()
+    out: list[tuple[tuple[str, str, str], ...]] = []
+    for p, f in held_edges:
+        prev: dict[str, str | None] = {f: None}
+        queue, found = [f], False
+        while queue and not found:
+            nxt = []
+            for a in queue:
+                for b in sorted(edges.get(a, {})):
+                    if b in prev:
+                        continue
+                    prev[b] = a
+                    if b == p:
+                        found = True
+                        break
+                    nxt.append(b)
+                if found:
+                    break
+            queue = nxt
+        if not found:
+            continue
+        back = [p]  # p, ..., f along prev
+        while back[-1] != f:
+            back.append(prev[back[-1]])
+        nodes_c = [p] + back[::-1][:-1]  # p, f, ..., the last part before p
+        k = len(nodes_c)
+        cyc = [(nodes_c[i], edges[nodes_c[i]][nodes_c[(i + 1) % k]], nodes_c[(i + 1) % k]) for i in range(k)]
+        key = frozenset(cyc)
+        if key in seen:
+            continue
+        seen.add(key)
+        s = min((i for i, e in enumerate(cyc) if e[1] == "held by"), key=lambda i: cyc[i])
+        out.append(tuple(cyc[s:] + cyc[:s]))
+    out.sort()
+    return out
+
+
+def describe_cycle(cycle) -> str:
+    """One line for a cycle of :func:`fastening_cycles`: ``"lid held by box_c_bolt1; box_c_bolt1
+    blocked by lid"``."""
+    return "; ".join(f"{a} {rel} {b}" for a, rel, b in cycle)
 
 
 # ------------------------------------------------------------------------------------ visibility
