@@ -6,21 +6,17 @@
                                    # (a run in several files counts once: the first file's)
 
 The data (``../shared/data/ata-rotational/``: 8 industrial two-part assemblies in ``general/`` and 7
-puzzles in ``puzzle/``) is not part of the project; each run imports it with
-:func:`sp.formats.meshdir.import_ata` into a temporary folder (the manifests point at the data's OBJ
-files; nothing is copied into the project).
+puzzles in ``puzzle/``) is not part of the project; each run reads its folder as it is, as ``sp plan
+FOLDER`` does (``properties.json`` places the parts; nothing is copied into the project).
 
 Per (problem, seed) and chain, one job in a process of its own, under ``--limit`` seconds (120):
 
-- ``sp``: the search, as ``sp plan`` runs it, with the chain ``straight, axis-path, follow,
-  hinge, ompl-se3`` (``follow``: along the centreline of a rod the part is threaded on, or round an
-  arc; ``hinge`` (since 2026-12-18, second stop): slide along a pin and swing about a hinge on it;
-  then sp's set-up of RRTConnect: goal states from the straight exits, the pivot, the metric,
-  a quick coarse pass, then stages of growing rotation), ``time_limit`` and ``query_time_limit`` =
-  the limit, the tolerance of ``--tolerance`` (default sp's) (the importer lists the moving part
-  ``1`` first, so that the search tries it first);
+- ``sp``: plain ``sp plan`` (since 2026-12-21): the default chain (``sp.query.DEFAULT_CHAIN``),
+  the default per-part budget, the search's iterative deepening, the folder read as it is
+  (``properties.json`` places the parts; the moving part ``1`` first), and the plan's own budget
+  (``--plan-time-limit``) set to the limit; the tolerance of ``--tolerance`` (default sp's);
 - ``baseline``: plain OMPL RRTConnect (``setup="plain"``: SE(3) about the world origin, OMPL's default
-  range and checking resolution, one goal state along +z, no straight seeding, no stages) for the
+  range and checking resolution, goal states along the six world axes (clear of the boundary in every direction), no straight seeding, no stages) for the
   moving part ``1``, for the whole limit; part ``0`` then leaves straight.
 
 A run counts as solved when it gives a complete plan that :func:`sp.plan.check` accepts (the same
@@ -51,7 +47,7 @@ REPO = HERE.parent
 DATA = REPO.parent / "shared" / "data" / "ata-rotational"
 RESULTS = HERE / "results" / "ata.jsonl"
 CHAINS = ("sp", "baseline")
-SP_CHAIN = ("straight", "axis-path", "follow", "hinge", "ompl-se3")
+from sp.query import DEFAULT_CHAIN as SP_CHAIN  # noqa: E402  (plain `sp plan`)
 
 
 def problems(data: Path = DATA) -> list[str]:
@@ -73,18 +69,19 @@ def job(problem: str, seed: int, chain: str, limit: float, data: Path, tolerance
     logging.getLogger("sp").setLevel(logging.ERROR)
     import numpy as np
     from sp import geometry as g
-    from sp.formats.meshdir import import_ata, read
+    from sp.formats import load
     from sp.plan import Plan, Step, check
 
-    with tempfile.TemporaryDirectory(prefix="sp-ata-") as tmp:
-        manifest = import_ata(data / problem, tmp)
-        asm = read(manifest)
+    with tempfile.TemporaryDirectory(prefix="sp-ata-"):
+        # the folder as it is (properties.json places the parts), as `sp plan FOLDER` reads it
+        asm = load(data / problem)
         out = {"problem": problem, "seed": seed, "chain": chain, "limit": limit, "tolerance": tolerance}
         if chain == "sp":
             from sp.search import plan
             t0 = time.perf_counter()
-            result = plan(asm, planners=SP_CHAIN, time_limit=limit, query_time_limit=limit,
-                          seed=seed, check=False, tolerance=tolerance)
+            # plain `sp plan`: the default chain and per-part budget; the plan's own budget is the
+            # comparison's clock
+            result = plan(asm, time_limit=limit, seed=seed, check=False, tolerance=tolerance)
             out["seconds"] = time.perf_counter() - t0
             out["planners"] = [s.planner for s in result.steps]
             out["per_part"] = {k: {"planner": v.get("planner"), "seconds": round(v.get("seconds", 0.0), 3)}
@@ -239,15 +236,19 @@ def table(args) -> str:
     limit = max(r.get("limit", 120) for r in recs)
 
     def cell(rs):
+        """solved/runs, the median time of the solved runs, and PAR-2 (the mean time with each
+        unsolved run counted as twice the limit): a censored figure, not a median of censored
+        times."""
         if not rs:
             return "-", "-", None
         ok = [r for r in rs if r.get("solved")]
-        times = [r["seconds"] if r.get("solved") else r.get("limit", limit) for r in rs]
-        med = statistics.median(times)
+        par2 = statistics.mean(r["seconds"] if r.get("solved") else 2 * r.get("limit", limit) for r in rs)
+        med = f"{statistics.median(r['seconds'] for r in ok):.1f}" if ok else "-"
         mark = "*" if any(r.get("carried_from") for r in rs) else ""
-        return f"{len(ok)}/{len(rs)}{mark}", f"{med:.1f}", med
+        return f"{len(ok)}/{len(rs)}{mark}", f"{med} / {par2:.1f}", par2
 
-    lines = ["| problem | sp solved | sp median s | baseline solved | baseline median s | ratio |",
+    lines = ["| problem | sp solved | sp median solved / PAR-2 s | baseline solved | "
+             "baseline median solved / PAR-2 s | PAR-2 ratio |",
              "|---|---|---|---|---|---|"]
     tot = {c: [0, 0, []] for c in CHAINS}
     for p in probs:
@@ -260,25 +261,26 @@ def table(args) -> str:
             meds[c] = med
             tot[c][0] += sum(1 for r in rs if r.get("solved"))
             tot[c][1] += len(rs)
-            tot[c][2] += [r["seconds"] if r.get("solved") else r.get("limit", limit) for r in rs]
+            tot[c][2] += [r["seconds"] if r.get("solved") else 2 * r.get("limit", limit) for r in rs]
         ratio = "-" if meds["sp"] is None or not meds["baseline"] else f"{meds['sp'] / meds['baseline']:.2f}"
         lines.append("| " + " | ".join(row + [ratio]) + " |")
     summ = []
     for c in CHAINS:
         ok, n, ts = tot[c]
-        summ += [f"{ok}/{n}", f"{statistics.median(ts):.1f}" if ts else "-"]
+        summ += [f"{ok}/{n}", f"PAR-2 {statistics.mean(ts):.1f}" if ts else "-"]
     ratio = "-"
     if tot["sp"][2] and tot["baseline"][2]:
-        ratio = f"{statistics.median(tot['sp'][2]) / statistics.median(tot['baseline'][2]):.2f}"
+        ratio = f"{statistics.mean(tot['sp'][2]) / statistics.mean(tot['baseline'][2]):.2f}"
     lines.append("| **all** | " + " | ".join(summ) + f" | {ratio} |")
     loads = [r.get("load", 0) for r in recs]
     tols = sorted({r.get("tolerance") for r in recs}, key=lambda t: (t is not None, t or 0.0))
     tol_text = ", ".join("sp's default (1e-4 of the diagonal)" if t is None else f"{t:g}" for t in tols)
     chain = args.chain or ", ".join(SP_CHAIN)
     head = (f"ATA rotational data set, {len(recs)} runs, limit {limit:g} s per problem, tolerance {tol_text}; "
-            f"medians over the seeds with unsolved runs counted as the limit; machine load (1 min) during "
+            f"median of the solved runs, and PAR-2 (mean time, an unsolved run counted as twice the limit); "
+            f"machine load (1 min) during "
             f"the runs {min(loads):.1f}..{max(loads):.1f}. sp: {chain} through the search; "
-            "baseline: plain OMPL RRTConnect (OMPL's defaults, one goal along +z). Solved = a complete plan "
+            "baseline: plain OMPL RRTConnect (OMPL's defaults, goal states along the six world axes). Solved = a complete plan "
             "that sp.plan.check accepts.\n")
     text = head + "\n" + "\n".join(lines) + "\n"
     if any(r.get("carried_from") for r in recs):

@@ -40,7 +40,7 @@ One removal query is one or more OMPL problems with sp's set-up:
   resolution.
 
 ``setup="plain"`` is the baseline of the benchmarks: OMPL's defaults (SE(3) about the world
-origin, default range and checking resolution), one goal state along +z, no stages; its paths are
+origin, default range and checking resolution), goal states along the six world axes, no stages; its paths are
 still re-validated.
 
 Determinism. OMPL draws every generator's seed from one process-wide seed generator.
@@ -556,7 +556,9 @@ class OmplPlanner:
         else:
             rng = self.range if self.range is not None else self.range_fraction * world.boundary.diagonal
         goals = ob.GoalStates(si)
-        exits = self._directions(query) if not plain else [np.array([0.0, 0.0, 1.0])]
+        # the goal: the part clear of the boundary; the baseline's goal states lie along the six
+        # world axes (every direction of the boundary's faces), sp's along the query's directions too
+        exits = self._directions(query) if not plain else [s * e for e in np.eye(3) for s in (1.0, -1.0)]
         for d in exits:
             goals.addState(sp_.alloc(d * world.exit_distance(part, d)))
         ss.setStartState(sp_.alloc(np.zeros(3)))

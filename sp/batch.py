@@ -35,9 +35,10 @@ existing engine):
   is started (and stopped at the end); a Ray already initialised in this process is used as it is.
 - **Retries**: a crashed attempt is retried up to ``retries`` times, then reported ``crashed``.
   Timeouts, errors and incomplete plans are results, not retried.
-- **Time limits**: ``time_limit`` is the planner's own limit (an incomplete plan with ``timeout``
-  reasons when it runs out); ``kill_after`` is the hard limit per attempt (default: twice
-  ``time_limit`` plus 60 s, or one hour without one), reported ``timeout``.
+- **Time limits**: ``time_limit`` is the planner's own limit per scene (``sp plan
+  --plan-time-limit``; default sp plan's: an incomplete plan with ``timeout`` reasons when it runs
+  out); ``kill_after`` is the hard limit per attempt (default: twice that limit plus 60 s), reported
+  ``timeout``.
 - **Resume**: a scene is skipped when ``plans/NAME.plan.json`` loads as a valid ``sp-plan``, names
   the same scene, and records (in ``stats.batch.key``) the same key: a SHA-256 of the scene's bytes
   (the file; for a mesh folder or manifest, every mesh file it reads) and of the plan options. The
@@ -72,6 +73,7 @@ from pathlib import Path
 from typing import Callable, Iterable, Sequence
 
 from .errors import SpError
+from .query import DEFAULT_CHAIN, DEFAULT_PLAN_TIME_LIMIT
 
 __all__ = ["Status", "PlanOptions", "Scene", "Job", "SceneResult", "Event", "BatchReport",
            "expand_scenes", "scene_key", "scene_files", "attempt", "plan_scene", "run_batch",
@@ -122,10 +124,11 @@ class PlanOptions:
 
     operation: str = "disassembly"
     """``"disassembly"`` or ``"assembly"`` (a repair needs a target per scene)."""
-    planners: tuple[str, ...] = ("straight",)
-    """The planner chain (names of the ``sp.planners`` entry points)."""
+    planners: tuple[str, ...] = DEFAULT_CHAIN
+    """The planner chain (names of the ``sp.planners`` entry points; by default ``sp plan``'s)."""
     time_limit: float | None = None
-    """The planner's own time limit per scene (seconds), or None."""
+    """The planner's own time limit per scene (seconds, ``sp plan --plan-time-limit``), or None: sp
+    plan's default. Each part query has ``sp plan``'s default budget."""
     tolerance: float | None = None
     """Contact tolerance in model units (None: 1e-4 of the bounding-box diagonal)."""
     seed: int = 0
@@ -535,7 +538,8 @@ def plan_scene(job: Job) -> SceneResult:
                 from .reach import reach_checker_from_args
                 robot = reach_checker_from_args(asm, SimpleNamespace(
                     robot=o.robot, robot_base=o.robot_base, tool=o.tool, units=o.units))
-            p = make_plan(asm, operation=o.operation, planners=o.planners, time_limit=o.time_limit,
+            limit = {} if o.time_limit is None else {"time_limit": o.time_limit}
+            p = make_plan(asm, operation=o.operation, planners=o.planners, **limit,
                           tolerance=o.tolerance, seed=o.seed, robot=robot, scene=job.scene, check=True)
     except Exception as e:  # a scene that cannot be read or planned is a result, not a crash
         msg = str(e).strip()
@@ -856,8 +860,8 @@ def write_summary(out_dir, results: Sequence[SceneResult], *, options: PlanOptio
 
 def default_kill_after(time_limit: float | None) -> float:
     """The hard limit per attempt: twice the planner's limit plus 60 s (loading, meshing and the
-    plan's own check come on top of the search), or one hour without one."""
-    return 3600.0 if time_limit is None else 2.0 * time_limit + 60.0
+    plan's own check come on top of the search); without one, sp plan's default plan limit."""
+    return 2.0 * (DEFAULT_PLAN_TIME_LIMIT if time_limit is None else time_limit) + 60.0
 
 
 def run_batch(scenes: Sequence[Scene], out_dir, options: PlanOptions = PlanOptions(), *,
@@ -1003,8 +1007,10 @@ def add_arguments(parser) -> None:
                         help="run the scenes as Ray tasks on the cluster at ADDRESS (host:port, "
                         "ray://host:port or auto), or on a local Ray started for the batch")
     parser.add_argument("--op", default="disassembly", choices=("disassembly", "assembly"))
-    parser.add_argument("--planner", default="straight", help="planner chain, comma separated")
-    parser.add_argument("--time-limit", type=float, help="the planner's seconds per scene")
+    parser.add_argument("--planner", default=",".join(DEFAULT_CHAIN),
+                        help="planner chain, comma separated (default: sp plan's)")
+    parser.add_argument("--time-limit", type=float, help="the planner's seconds per scene (sp plan's "
+                        "--plan-time-limit; default: sp plan's)")
     parser.add_argument("--kill-after", type=float, help="hard wall-clock limit per scene attempt in "
                         "seconds (default: twice --time-limit plus 60, or 3600; 0: none)")
     parser.add_argument("--retries", type=int, default=1, help="further attempts of a scene whose "

@@ -98,21 +98,29 @@ def _parser() -> argparse.ArgumentParser:
         return sub.add_parser(name, help=help_, description=help_, epilog=EXAMPLES.get(name), parents=[common],
                               formatter_class=argparse.RawDescriptionHelpFormatter)
 
-    q = add("info", "parts, volumes, envelopes, principal axes and overlaps of a scene")
+    q = info = add("info", "parts, volumes, envelopes, principal axes and overlaps of a scene")
     q.add_argument("scene")
     q.add_argument("--json", action="store_true", help="print JSON (keys: parts, bounds, overlaps)")
     q.add_argument("--units", help="the scene's length unit (mm, cm, m, inch) when it has none")
     q.add_argument("--tolerance", type=float, help="overlap tolerance (default 1e-4 of the diagonal)")
 
-    q = add("plan", "plan a disassembly, assembly or repair")
+    q = plan_ = add("plan", "plan a disassembly, assembly or repair")
     q.add_argument("scene", nargs="?")
     q.add_argument("-o", "--output", help="plan JSON to write (default: SCENE_NAME.plan.json here)")
     q.add_argument("--op", default="disassembly", choices=("disassembly", "assembly", "repair"))
     q.add_argument("--target", action="append", help="repair target part (repeat for several)")
-    q.add_argument("--planner", default="straight", help="planner chain, comma separated "
-                   "(e.g. straight,axis-path,rrtconnect; 'sp plan --list-planners' lists them)")
+    q.add_argument("--planner", default=None, help="expert override of the planner chain, comma "
+                   "separated (default: " + ",".join(_default_chain()) + "; "
+                   "'sp plan --list-planners' lists them)")
     q.add_argument("--list-planners", action="store_true", help="list the planners and exit")
-    q.add_argument("--time-limit", type=float, help="seconds for the whole plan and at most for each query")
+    q.add_argument("--time-limit", type=float, default=None, metavar="SECONDS",
+                   help="budget of each part query, all planners together (default "
+                   f"{_defaults()[0]:g}); it starts again whenever a part has left")
+    q.add_argument("--plan-time-limit", type=float, default=None, metavar="SECONDS",
+                   help=f"budget of the whole plan (default {_defaults()[1]:g})")
+    q.add_argument("--paths", type=int, default=1, metavar="K",
+                   help="keep up to K removal paths per step (distinct exits, shortest first), for a "
+                   "robot that cannot reach the first; sp show draws them")
     q.add_argument("--tolerance", type=float, help="contact tolerance in model units "
                    "(default 1e-4 of the bounding-box diagonal)")
     q.add_argument("--seed", type=int, default=0, help="random seed of the sampling planners")
@@ -123,28 +131,47 @@ def _parser() -> argparse.ArgumentParser:
                    help="leave measured times and counters out of the plan (the same inputs give the same file)")
     _robot_arguments(q)
 
-    q = add("check", "re-validate a plan independently (exit 0 when every step holds)")
+    q = check_ = add("check", "re-validate a plan independently (exit 0 when every step holds)")
     q.add_argument("scene")
     q.add_argument("plan")
     q.add_argument("--resolution", type=float, help="motion resolution (default: 4x finer than the planner's)")
     q.add_argument("--tolerance", type=float, help="override the plan's tolerance")
     q.add_argument("--units", help="the scene's length unit when it has none")
+    q.add_argument("--oracle", choices=("world", "exact", "both"), default="world",
+                   help="world: the collision world re-built at a finer resolution (default); exact: "
+                        "exact Boolean intersections at poses no point of the part moves more than "
+                        "--step-fraction of the tolerance apart (sp/oracle.py); both: the two, and "
+                        "where they disagree the pose and both measurements")
+    q.add_argument("--step-fraction", type=float, default=None,
+                   help="exact oracle: largest move of any point of the part between two samples, as a "
+                        "fraction of the tolerance (default 0.5)")
 
-    q = add("convert", "convert a scene: .sp, .igs/.iges, .stl, .obj, .ply, .glb")
+    q = convert = add("convert", "convert a scene: .sp, .igs/.iges, .stl, .obj, .ply, .glb")
     q.add_argument("scene")
     q.add_argument("-o", "--output", required=True)
     q.add_argument("--units", help="the scene's length unit when it has none")
 
+    for q in (info, plan_, check_, convert):
+        q.add_argument("--mesh-accuracy", type=float, default=None, metavar="REL",
+                       help="chordal deflection of B-rep (STEP, B-rep IGES) tessellation, relative to "
+                       "each part's size (default: sp's stated accuracy)")
     for name, module, help_ in EXTENSIONS:
-        try:
-            mod = __import__(module, fromlist=["add_arguments"])
-        except ImportError:
-            continue
-        if hasattr(mod, "add_arguments") and hasattr(mod, "run"):
-            q = add(name, help_)
-            mod.add_arguments(q)
-            q.set_defaults(_extension=mod)
+        # a module that cannot be imported is a broken install: an error, not a missing command
+        mod = __import__(module, fromlist=["add_arguments"])
+        q = add(name, help_)
+        mod.add_arguments(q)
+        q.set_defaults(_extension=mod)
     return p
+
+
+def _default_chain() -> tuple[str, ...]:
+    from .query import DEFAULT_CHAIN
+    return DEFAULT_CHAIN
+
+
+def _defaults() -> tuple[float, float]:
+    from .query import DEFAULT_PLAN_TIME_LIMIT, DEFAULT_QUERY_TIME_LIMIT
+    return DEFAULT_QUERY_TIME_LIMIT, DEFAULT_PLAN_TIME_LIMIT
 
 
 def _robot_arguments(q) -> None:
@@ -163,14 +190,19 @@ def _version() -> str:
 # ------------------------------------------------------------------------------------ commands
 
 
-def _load(path, units=None):
+def _load(path, units=None, mesh_accuracy=None):
     from .formats import load
-    return load(path, units=units)
+    if mesh_accuracy is None:
+        return load(path, units=units)
+    if not (mesh_accuracy > 0 and mesh_accuracy < 1):
+        from .errors import SpError
+        raise SpError(f"--mesh-accuracy must be a relative deflection between 0 and 1, not {mesh_accuracy:g}")
+    return load(path, units=units, mesh_accuracy=mesh_accuracy)
 
 
 def cmd_info(args, ui: UI) -> int:
     from .info import scene_info
-    asm = _load(args.scene, args.units)
+    asm = _load(args.scene, args.units, args.mesh_accuracy)
     info = scene_info(asm, tolerance=args.tolerance)
     if args.json:
         print(json.dumps(info, indent=2))
@@ -178,10 +210,14 @@ def cmd_info(args, ui: UI) -> int:
     from rich.table import Table
     t = Table(title=f"{args.scene}: {len(info['parts'])} parts" +
               (f", units {asm.units}" if asm.units else ", unitless"))
-    for col in ("part", "primitives", "volume", "envelope min", "envelope max", "first axis", "attributes"):
+    brep = any(p.get("brep_volume") is not None for p in info["parts"])
+    for col in ("part", "primitives", "volume") + (("brep volume",) if brep else ()) + (
+            "envelope min", "envelope max", "first axis", "attributes"):
         t.add_column(col)
     for p in info["parts"]:
-        t.add_row(p["name"], str(p["primitives"]), f"{p['volume']:.6g}", _v(p["envelope"]["min"]),
+        bv = ([] if not brep else ["-" if p["brep_volume"] is None else f"{p['brep_volume']:.6g}"
+              + (" [bold red]differs[/]" if p["brep_mismatch"] else "")])
+        t.add_row(p["name"], str(p["primitives"]), f"{p['volume']:.6g}", *bv, _v(p["envelope"]["min"]),
                   _v(p["envelope"]["max"]), _v(p["principal_axes"][0]) if p["principal_axes"] else "-",
                   ", ".join(p["attributes"]))
     ui.out.print(t)
@@ -192,6 +228,20 @@ def cmd_info(args, ui: UI) -> int:
             ui.out.print(f"[bold red]overlap[/] {a} / {b2}: volume {vol:.6g}")
     else:
         ui.out.print("no two parts overlap")
+    for p in info["parts"]:
+        if p.get("surface"):
+            ui.out.print(f"[yellow]surface[/] {p['name']}: an open mesh, collisions use its triangles; "
+                         f"its volume and axes from {p['volume_from']}")
+    placed = sorted({p["placement"] for p in info["parts"] if p.get("placement")})
+    if placed:
+        ui.out.print("placed by " + "; ".join(placed))
+    for a, b2, depth in info.get("allowances", ()):
+        ui.out.print(f"allowance {a} / {b2}: overlap depth about {depth:.4g} as assembled (motions may "
+                     "keep it, not deepen it)")
+    for a, b2, depth in info.get("gross_overlaps", ()):
+        how = "more than the smaller part's size" if depth is None else f"about {depth:.4g}"
+        ui.out.print(f"[bold red]gross overlap[/] {a} / {b2}: depth {how}, more than a tenth of "
+                     "the smaller part's size; sp plan refuses it")
     return 0
 
 
@@ -208,8 +258,22 @@ def cmd_plan(args, ui: UI) -> int:
         return 0
     if args.scene is None:
         raise PlanningError("sp plan needs a SCENE (see 'sp plan --help')")
-    asm = _load(args.scene, args.units)
-    chain = tuple(x.strip() for x in args.planner.split(",") if x.strip())
+    for opt in ("time_limit", "plan_time_limit"):
+        v = getattr(args, opt)
+        if v is not None and not (v > 0 and v < float("inf")):
+            raise PlanningError(f"--{opt.replace('_', '-')} must be a positive number of seconds, not {v:g}")
+    asm = _load(args.scene, args.units, args.mesh_accuracy)
+    if args.planner is None:
+        chain = _default_chain()
+    else:
+        chain = tuple(x.strip() for x in args.planner.split(",") if x.strip())
+        if not chain:
+            raise PlanningError("--planner names no planner (sp plan --list-planners)")
+    query_limit, plan_limit = _defaults()
+    if args.time_limit is not None:
+        query_limit = args.time_limit
+    if args.plan_time_limit is not None:
+        plan_limit = args.plan_time_limit
     robot = None
     if args.robot:
         from .reach import reach_checker_from_args
@@ -231,7 +295,10 @@ def cmd_plan(args, ui: UI) -> int:
             state["task"] = progress_bar.add_task("planning", total=e.total)
         elif e.kind == "try" and state["task"] is not None:
             label = e.part if isinstance(e.part, str) else "+".join(e.part)
-            progress_bar.update(state["task"], description=f"{e.planner}: {label}")
+            left = "" if e.query_left is None else f"  {e.query_left:.0f} s for this try"
+            if e.plan_left is not None:
+                left += f", {e.plan_left:.0f} s left for the plan"
+            progress_bar.update(state["task"], description=f"{e.planner}: {label}{left}")
         elif e.kind == "step" and state["task"] is not None:
             progress_bar.update(state["task"], completed=e.done)
 
@@ -239,13 +306,13 @@ def cmd_plan(args, ui: UI) -> int:
     try:
         with progress_bar:
             result = plan(asm, operation=args.op, target=target, planners=chain,
-                          time_limit=args.time_limit, tolerance=args.tolerance, seed=args.seed,
-                          robot=robot, scene=args.scene, check=True, progress=on_event,
-                          reproducible=args.reproducible)
+                          time_limit=plan_limit, query_time_limit=query_limit, tolerance=args.tolerance,
+                          seed=args.seed, robot=robot, scene=args.scene, check=True, progress=on_event,
+                          reproducible=args.reproducible, paths=args.paths)
     except PlanInterrupted as e:
         e.plan.save(out)
         ui.info(f"interrupted: wrote the partial plan ({len(e.plan.steps)} steps, incomplete) to {out}")
-        return 130
+        return 2
     result.save(out)
     if args.json:
         sys.stdout.write(result.dumps())
@@ -279,17 +346,46 @@ def _summary(result, ui: UI, out: Path) -> None:
                   str(len(s.path)), f"{length:.4g}")
     ui.err.print(t)
     for u in result.unresolved:
-        ui.err.print(f"[bold yellow]unresolved[/] {', '.join(u.parts)}: {u.reason}"
-                     + (f" (blocked by {', '.join(u.blocked_by)})" if u.blocked_by else ""))
+        ui.err.print(f"[bold yellow]unresolved[/] {', '.join(u.parts)}: {_reason(u)}")
     chain = list(result.stats.get("planners") or [])
     if result.unresolved and chain and set(chain) <= {"straight"} and \
-            any(u.reason in ("blocked", "inseparable") for u in result.unresolved):
-        ui.err.print("only straight moves were tried; for curved and multi-segment removals try "
-                     "--planner straight,follow,axis-path,rrtconnect (sp plan --list-planners)")
+            any(u.reason == "not-found" for u in result.unresolved):
+        ui.err.print("only straight moves were tried (--planner); the default chain also tries "
+                     "multi-segment, follow, hinge, screw and OMPL removals")
+    tried = result.stats.get("tolerances_tried")
+    if tried:
+        ui.err.print("tolerance: " + " -> ".join(f"{t:.3g}" for t in tried) + " (parts were not found at the "
+                     f"finer ones); the plan is valid at {result.tolerance:.3g}, give --tolerance to hold one")
+    for a, b, depth in result.allowances:
+        ui.err.print(f"allowance {a} / {b}: they overlap by about {depth:.3g} as assembled; motions that "
+                     "keep that overlap are valid, motions that deepen it are not")
     st = result.stats
     ui.err.print(f"{'complete' if result.complete else '[bold yellow]incomplete[/]'}, "
                  f"{st.get('seconds', 0):.2f} s, {st.get('collision_checks', 0)} collision checks; "
                  f"wrote {out}")
+
+
+_REASON_TEXT = {
+    "not-found": "not found within budget",
+    "inseparable": "inseparable (every small motion of each part collides)",
+    "blocked": "blocked: a fastening and the geometry deadlock",
+    "unreachable": "unreachable by the robot",
+    "timeout": "the plan's time ran out before it was tried in full",
+}
+
+
+def _reason(u) -> str:
+    """One line on an unresolved entry: why, what stopped it, what was tried."""
+    text = _REASON_TEXT.get(u.reason, u.reason)
+    if u.cycle:
+        text += " (" + "; ".join(u.cycle) + ")"
+    if u.blocked_by:
+        text += f"; met {', '.join(u.blocked_by)}"
+    if u.planners:
+        text += f"; tried {', '.join(u.planners)}"
+    if u.seconds is not None and u.checks is not None and u.planners:
+        text += f" for {u.seconds:.1f} s, {u.checks} collision checks"
+    return text
 
 
 def cmd_check(args, ui: UI) -> int:
@@ -297,18 +393,69 @@ def cmd_check(args, ui: UI) -> int:
 
     from .errors import PlanningError
     from .plan import Plan, check
-    for opt in ("resolution", "tolerance"):
-        v = getattr(args, opt)
+    for opt in ("resolution", "tolerance", "step_fraction"):
+        v = getattr(args, opt, None)
         if v is not None and not (math.isfinite(v) and v > 0):
-            raise PlanningError(f"--{opt} must be a positive number, not {v:g}")
-    asm = _load(args.scene, args.units)
+            raise PlanningError(f"--{opt.replace('_', '-')} must be a positive number, not {v:g}")
+    oracle = getattr(args, "oracle", "world")
+    asm = _load(args.scene, args.units, args.mesh_accuracy)
     p = Plan.load(args.plan)
-    rep = check(asm, p, resolution=args.resolution, tolerance=args.tolerance)
-    for msg in rep.problems:
-        print(f"{args.plan}: {msg}")
-    if rep.ok:
-        ui.info(f"ok: {len(p.steps)} steps hold ({rep.checks} collision checks at resolution "
-                f"{rep.resolution:.4g}, tolerance {rep.tolerance:.4g})"
+    rep = ex = None
+    if oracle in ("world", "both"):
+        rep = check(asm, p, resolution=args.resolution, tolerance=args.tolerance)
+    if oracle in ("exact", "both"):
+        from . import oracle as eo
+        ex = eo.check_exact(asm, p, tolerance=args.tolerance,
+                            step_fraction=args.step_fraction or eo.DEFAULT_STEP_FRACTION)
+    tag = (lambda name: f"{name}: ") if oracle == "both" else (lambda name: "")
+    for msg in rep.problems if rep is not None else ():
+        print(f"{args.plan}: {tag('world')}{msg}")
+    for msg in ex.problems if ex is not None else ():
+        print(f"{args.plan}: {tag('exact')}{msg}")
+    if oracle == "both":
+        import numpy as np
+
+        from .geometry import interpolate
+        from .mesh import Tessellation
+        from .world import World
+        world = None
+        for d in eo.compare(rep.problems, ex):
+            said = lambda lines: "fails" if lines else "passes"
+            print(f"{args.plan}: disagreement at {'the plan' if d.step is None else f'step {d.step}'}: "
+                  f"world {said(d.world)}, exact {said(d.exact)}")
+            if d.step is None:
+                continue
+            if world is None:  # the check's own world (same tolerance, meshes and resolution)
+                world = World(asm, tolerance=rep.tolerance, resolution=args.resolution, resolution_scale=0.25,
+                              tessellation=Tessellation(chord_rel=math.inf, chord_abs=rep.tolerance / 16))
+            s = p.steps[d.step - 1]
+            present = eo.present_before(p, asm.names, d.step) - set(s.parts)
+            world.set_present(present)
+            for o in d.deepest[:3]:
+                hit = world.collisions(o.part, np.asarray(o.pose))
+                print(f"  exact's deepest: {o.line()}; world at that pose: "
+                      + (f"collides with {', '.join(sorted(hit))}" if hit else "free"))
+            for part in s.parts:
+                for j, (a, b) in enumerate(zip(s.path[:-1], s.path[1:]), 1):
+                    mc = world.check_motion(part, a, b, resolution=args.resolution)
+                    if mc.valid:
+                        continue
+                    pose = interpolate(a, b, mc.last_valid)
+                    ov = eo.overlaps_at(asm, part, sorted(mc.blockers), pose, ex.tolerance)
+                    allow = {k: ex.tolerance + ex.assembled.get(tuple(sorted((part, k))), 0.0) for k in ov}
+                    print(f"  world's first collision: {part} with {', '.join(sorted(mc.blockers))} at segment "
+                          f"{j}, s~{mc.last_valid:.4f}, pose [{', '.join(f'{x:.6g}' for x in pose)}]; exact "
+                          "there: " + ", ".join(f"{k} {v:.4g} (allowed {allow[k]:.4g})" for k, v in ov.items()))
+                    break
+    ok = (rep is None or rep.ok) and (ex is None or ex.ok)
+    if ok:
+        parts = []
+        if rep is not None:
+            parts.append(f"{rep.checks} collision checks at resolution {rep.resolution:.4g}, tolerance "
+                         f"{rep.tolerance:.4g}")
+        if ex is not None:
+            parts.append("exact: " + ex.summary())
+        ui.info(f"ok: {len(p.steps)} steps hold ({'; '.join(parts)})"
                 + ("" if p.complete else "; the plan is marked incomplete"))
         return 0
     return 1
@@ -316,7 +463,7 @@ def cmd_check(args, ui: UI) -> int:
 
 def cmd_convert(args, ui: UI) -> int:
     from .formats import save
-    asm = _load(args.scene, args.units)
+    asm = _load(args.scene, args.units, args.mesh_accuracy)
     save(asm, args.output)
     ui.info(f"wrote {args.output} ({len(asm.parts)} parts)")
     return 0

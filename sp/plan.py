@@ -25,7 +25,12 @@ _NUM_LIST = __import__("re").compile(r"\[\s+((?:-?[0-9][0-9eE.+-]*,\s+)*-?[0-9][
 FORMAT = "sp-plan"
 VERSION = 1
 OPERATIONS = ("disassembly", "assembly", "repair")
-REASONS = ("blocked", "inseparable", "unreachable", "timeout")
+REASONS = ("not-found", "inseparable", "blocked", "unreachable", "timeout")
+"""Why a part is unresolved (plan-format.md): ``"not-found"``: no removal was found within the budget
+by the planners tried (nothing is proven); ``"inseparable"``: proven: every small motion of every
+part of the group collides; ``"blocked"``: a fastening constraint and the geometry deadlock (the
+``cycle`` says how); ``"unreachable"``: free to leave, but the robot cannot do it; ``"timeout"``: the
+plan's budget ran out (or it was interrupted) before the part's tries were done."""
 
 
 @dataclass(frozen=True)
@@ -40,6 +45,10 @@ class Step:
     planner: str
     approach: np.ndarray | None = None
     robot: dict | None = None
+    alternatives: tuple[tuple[str, np.ndarray], ...] = ()
+    """Other removal paths of the same step, ``(planner, path)``, shortest first (``sp plan
+    --paths K``): distinct exits, each valid with the same parts present, for a robot that cannot
+    reach the first. The robot (when one is asked for) is checked on ``path`` only."""
 
     @property
     def parts(self) -> tuple[str, ...]:
@@ -53,10 +62,12 @@ class Step:
             robot = dict(self.robot)
             if robot.get("joints") is not None:
                 robot["joints"] = list(reversed(robot["joints"]))
-        return replace(self, action=action, path=self.path[::-1].copy(), robot=robot)
+        alternatives = tuple((name, path[::-1].copy()) for name, path in self.alternatives)
+        return replace(self, action=action, path=self.path[::-1].copy(), robot=robot,
+                       alternatives=alternatives)
 
     def to_json(self) -> dict:
-        return {
+        d = {
             "part": self.part if isinstance(self.part, str) else list(self.part),
             "action": self.action,
             "planner": self.planner,
@@ -64,6 +75,10 @@ class Step:
             "path": [[_f(x) for x in p] for p in self.path],
             "robot": self.robot,
         }
+        if self.alternatives:
+            d["alternatives"] = [{"planner": name, "path": [[_f(x) for x in p] for p in path]}
+                                 for name, path in self.alternatives]
+        return d
 
 
 @dataclass(frozen=True)
@@ -74,6 +89,15 @@ class Unresolved:
     reason: str
     blocked_by: tuple[str, ...] = ()
     tried: tuple[str, ...] = ()
+    planners: tuple[str, ...] = ()
+    """The planners that ran on the part (each once, in the order they first ran)."""
+    seconds: float | None = None
+    """The planners' seconds on the part, in all."""
+    checks: int | None = None
+    """The collision checks those planners made on the part."""
+    cycle: tuple[str, ...] = ()
+    """For ``"blocked"``: the deadlock between a fastening and the geometry, one link a string
+    (``"lid held by box_c_bolt1"``, ``"box_c_bolt1 blocked by lid"``)."""
 
     def to_json(self) -> dict:
         d: dict = {}
@@ -84,6 +108,14 @@ class Unresolved:
         d["reason"] = self.reason
         d["blocked_by"] = list(self.blocked_by)
         d["tried"] = list(self.tried)
+        if self.planners:
+            d["planners"] = list(self.planners)
+        if self.seconds is not None:
+            d["seconds"] = round(float(self.seconds), 6)
+        if self.checks is not None:
+            d["checks"] = int(self.checks)
+        if self.cycle:
+            d["cycle"] = list(self.cycle)
         return d
 
 
@@ -106,6 +138,9 @@ class Plan:
     target: str | tuple[str, ...] | None = None
     stats: dict = field(default_factory=dict)
     units: str | None = None
+    allowances: tuple[tuple[str, str, float], ...] = ()
+    """Pairs that overlap as assembled, and the overlap depth each keeps (plan-format.md): motions
+    that keep that overlap are valid, motions that deepen it are not."""
 
     # ---------------------------------------------------------------- derived plans
 
@@ -137,6 +172,8 @@ class Plan:
         }
         if self.units is not None:
             d["units"] = self.units
+        if self.allowances:
+            d["allowances"] = [{"parts": [a, b], "overlap": _f(depth)} for a, b, depth in self.allowances]
         return d
 
     def dumps(self) -> str:
@@ -206,7 +243,7 @@ class Plan:
             where = f"step {k + 1}"
             if not isinstance(s, dict):
                 raise bad(f"{where}: a step is an object")
-            _keys(s, _STEP, (), where, bad)
+            _keys(s, _STEP, ("alternatives",), where, bad)
             part = s.get("part")
             if isinstance(part, list) and part and all(isinstance(x, str) for x in part):
                 part = tuple(part)
@@ -230,8 +267,26 @@ class Plan:
             planner = s.get("planner")
             if not isinstance(planner, str):
                 raise bad(f"{where}: 'planner' must be a string")
+            alts = []
+            alts_in = s.get("alternatives", [])
+            if not isinstance(alts_in, list):
+                raise bad(f"{where}: 'alternatives' must be a list")
+            for j, a in enumerate(alts_in, 1):
+                aw = f"{where}, alternative {j}"
+                if not isinstance(a, dict):
+                    raise bad(f"{aw}: an alternative is an object")
+                _keys(a, ("planner", "path"), (), aw, bad)
+                if not isinstance(a["planner"], str):
+                    raise bad(f"{aw}: 'planner' must be a string")
+                ap_in = a["path"]
+                if not isinstance(ap_in, list) or len(ap_in) < 2 or not all(_is_vec(p, 7) for p in ap_in):
+                    raise bad(f"{aw}: 'path' must be two or more poses of 7 numbers")
+                arr = np.array(ap_in, dtype=float)
+                if np.any(np.abs(np.linalg.norm(arr[:, 3:7], axis=1) - 1) > 1e-6):
+                    raise bad(f"{aw}: a pose's quaternion is not of unit length")
+                alts.append((a["planner"], arr))
             steps.append(Step(part, s["action"], path_arr, planner,
-                              None if ap is None else np.array(ap, dtype=float), robot))
+                              None if ap is None else np.array(ap, dtype=float), robot, tuple(alts)))
         unres = []
         if not isinstance(d["unresolved"], list):
             raise bad("'unresolved' must be a list")
@@ -240,7 +295,8 @@ class Plan:
                 raise bad(f"unresolved entry {k + 1}: needs a 'reason' among {', '.join(REASONS)}")
             if ("part" in u) == ("parts" in u):
                 raise bad(f"unresolved entry {k + 1}: needs 'part' or 'parts' (one of them)")
-            _keys(u, ("reason",), ("part", "parts", "blocked_by", "tried"), f"unresolved entry {k + 1}", bad)
+            _keys(u, ("reason",), ("part", "parts", "blocked_by", "tried", "planners", "seconds", "checks",
+                                   "cycle"), f"unresolved entry {k + 1}", bad)
             parts = u.get("parts") if "parts" in u else [u.get("part")]
             if not _is_names(parts, empty=False):
                 raise bad(f"unresolved entry {k + 1}: 'part' or 'parts' must name parts")
@@ -251,7 +307,18 @@ class Plan:
                     raise bad(f"unresolved entry {k + 1}: {key!r} must be a list of "
                               f"{'part names' if key == 'blocked_by' else 'strings'}")
                 lists[key] = tuple(v or ())
-            unres.append(Unresolved(tuple(parts), u["reason"], lists["blocked_by"], lists["tried"]))
+            for key in ("planners", "cycle"):
+                v = u.get(key)
+                if v is not None and not _is_names(v):
+                    raise bad(f"unresolved entry {k + 1}: {key!r} must be a list of strings")
+                lists[key] = tuple(v or ())
+            for key in ("seconds", "checks"):
+                v = u.get(key)
+                if v is not None and not (_is_num(v) and v >= 0):
+                    raise bad(f"unresolved entry {k + 1}: {key!r} must be a number, 0 or more")
+            unres.append(Unresolved(tuple(parts), u["reason"], lists["blocked_by"], lists["tried"],
+                                    lists["planners"], u.get("seconds"),
+                                    None if u.get("checks") is None else int(u["checks"]), lists["cycle"]))
         target = d.get("target")
         if isinstance(target, list):
             if not _is_names(target, empty=False):
@@ -266,8 +333,21 @@ class Plan:
             raise bad("'scene' must be a string or null")
         if d.get("units") is not None and not isinstance(d["units"], str):
             raise bad("'units' must be a string or null")
+        allowances = []
+        al = d.get("allowances", [])
+        if not isinstance(al, list):
+            raise bad("'allowances' must be a list")
+        for k, a in enumerate(al):
+            if not isinstance(a, dict):
+                raise bad(f"allowance {k + 1}: an allowance is an object")
+            _keys(a, ("parts", "overlap"), (), f"allowance {k + 1}", bad)
+            if not _is_names(a["parts"]) or len(a["parts"]) != 2:
+                raise bad(f"allowance {k + 1}: 'parts' must name two parts")
+            if not _is_num(a["overlap"]) or a["overlap"] < 0:
+                raise bad(f"allowance {k + 1}: 'overlap' must be a number, 0 or more")
+            allowances.append((a["parts"][0], a["parts"][1], float(a["overlap"])))
         return Plan(op, tuple(steps), float(tol), boundary, d["complete"], tuple(unres),
-                    d.get("scene"), target, stats, d.get("units"))
+                    d.get("scene"), target, stats, d.get("units"), tuple(allowances))
 
     # ---------------------------------------------------------------- the seed's text
 
@@ -330,7 +410,8 @@ def _seed_num(x: float) -> str:
 
 _TOP = ("format", "version", "scene", "operation", "target", "tolerance", "boundary", "complete", "steps",
         "unresolved", "stats")
-_TOP_OPTIONAL = ("units",)  # the scene's length unit, when it has one (robot plans need it)
+_TOP_OPTIONAL = ("units", "allowances")  # the scene's length unit, when it has one (robot plans need
+# it); the pairs that overlap as assembled and what each keeps
 _STEP = ("part", "action", "planner", "approach", "path", "robot")
 
 
@@ -495,7 +576,6 @@ def check(assembly, plan: Plan, *, resolution: float | None = None, tolerance: f
             for p in s.parts:
                 removed_once[p] = removed_once.get(p, 0) + 1
                 removal_order.append(p)
-            start, end = path[0], path[-1]
         else:
             already = [p for p in s.parts if p in present]
             if already:
@@ -505,39 +585,55 @@ def check(assembly, plan: Plan, *, resolution: float | None = None, tolerance: f
                 prob(f"{where}: the path does not end at the assembled pose")
             for p in s.parts:
                 inserted_once[p] = inserted_once.get(p, 0) + 1
-            start, end = path[-1], path[0]
-        outer = end
-        for p in s.parts if sane else ():
-            if not world.outside_boundary(p, outer):
-                prob(f"{where}: the path's far end leaves {p} inside the boundary")
         # collision along the path against the parts present during the step
         others = present - set(s.parts)
         world.set_present(others)
-        for p in s.parts if sane else ():
-            blockers = set()
-            for j, (a, b) in enumerate(zip(path[:-1], path[1:]), 1):
-                if np.allclose(a[3:7], b[3:7], atol=1e-12) and g.quat_angle(a[3:7]) < 1e-12:
-                    dvec = b[:3] - a[:3]
-                    dist = float(np.linalg.norm(dvec))
-                    if dist == 0:
+
+        def sweep_path(path, where):
+            """Problems of one removal (or insertion) path of this step."""
+            end = path[-1] if s.action == "remove" else path[0]
+            for p in s.parts:
+                if not world.outside_boundary(p, end):
+                    prob(f"{where}: the path's far end leaves {p} inside the boundary")
+            for p in s.parts:
+                blockers = set()
+                for j, (a, b) in enumerate(zip(path[:-1], path[1:]), 1):
+                    if np.allclose(a[3:7], b[3:7], atol=1e-12) and g.quat_angle(a[3:7]) < 1e-12:
+                        dvec = b[:3] - a[:3]
+                        dist = float(np.linalg.norm(dvec))
+                        if dist == 0:
+                            continue
+                        if np.allclose(a[:3], 0):
+                            sw = world.sweep(p, dvec / dist, dist, resolution=resolution)
+                            blockers |= sw.blockers
+                            continue
+                    # the finest resolution check_motion may use: an upper bound of its samples
+                    n = world.segment_length(p, a, b) / res
+                    if not n <= MAX_SEGMENT_SAMPLES:
+                        prob(f"{where}: segment {j} of the path needs {n:.3g} samples at resolution "
+                             f"{res:.4g} (more than {MAX_SEGMENT_SAMPLES:.0e}); not checked")
                         continue
-                    if np.allclose(a[:3], 0):
-                        sw = world.sweep(p, dvec / dist, dist, resolution=resolution)
-                        blockers |= sw.blockers
-                        continue
-                # the finest resolution check_motion may use: an upper bound of its samples
-                n = world.segment_length(p, a, b) / res
-                if not n <= MAX_SEGMENT_SAMPLES:
-                    prob(f"{where}: segment {j} of the path needs {n:.3g} samples at resolution "
-                         f"{res:.4g} (more than {MAX_SEGMENT_SAMPLES:.0e}); not checked")
-                    continue
-                mc = world.check_motion(p, a, b, collect=True, resolution=resolution)
-                blockers |= mc.blockers
-            # the assembled pose itself
-            if s.action == "remove":
-                blockers |= world.collisions(p, g.IDENTITY) - set()
-            if blockers:
-                prob(f"{where}: {p} passes through {', '.join(sorted(blockers))}")
+                    mc = world.check_motion(p, a, b, collect=True, resolution=resolution)
+                    blockers |= mc.blockers
+                # the assembled pose itself
+                if s.action == "remove":
+                    blockers |= world.collisions(p, g.IDENTITY) - set()
+                if blockers:
+                    prob(f"{where}: {p} passes through {', '.join(sorted(blockers))}")
+
+        if sane:
+            sweep_path(path, where)
+        for j, (_, alt) in enumerate(s.alternatives, 1):
+            aw = f"{where}, alternative {j}"
+            alt = np.asarray(alt, dtype=float)
+            a_reach = float(np.max(np.abs(alt[:, :3]))) if np.all(np.isfinite(alt)) else math.inf
+            if not a_reach <= far:
+                prob(f"{aw}: a pose of its path is {a_reach:.4g} from the origin; not checked")
+                continue
+            if not ident_ok(alt[0] if s.action == "remove" else alt[-1]):
+                prob(f"{aw}: the path does not {'start' if s.action == 'remove' else 'end'} at the "
+                     "assembled pose")
+            sweep_path(alt, aw)
         if s.action == "remove":
             present -= set(s.parts)
         else:

@@ -22,10 +22,24 @@ import numpy as np
 from .errors import PlanningError
 
 __all__ = ["Status", "RemovalQuery", "RemovalResult", "RemovalPlanner", "load_planners", "query_directions",
-           "available_planners", "DEFAULT_CHAIN"]
+           "available_planners", "DEFAULT_CHAIN", "DEFAULT_QUERY_TIME_LIMIT", "DEFAULT_PLAN_TIME_LIMIT",
+           "SAMPLING_COST"]
 
-#: The planner chain tried by default, cheapest first.
-DEFAULT_CHAIN = ("straight",)
+#: The planner chain tried by default, cheapest first: straight moves along the principal axes,
+#: then the multi-segment, follow, hinge and screw planners, then OMPL in SE(3). The search runs
+#: the costlier ones only when no straight move frees a part, and gives OMPL longer runs on the
+#: parts still left (``sp.search``, iterative deepening).
+DEFAULT_CHAIN = ("straight", "follow", "axis-path", "hinge", "screw", "ompl-se3")
+
+#: Seconds one part query may take, all planners together (as Assemble-Them-All gives a path).
+DEFAULT_QUERY_TIME_LIMIT = 120.0
+
+#: Seconds a whole plan may take by default.
+DEFAULT_PLAN_TIME_LIMIT = 600.0
+
+#: Planners of this cost or more are sampling planners (OMPL): they may find a path given more
+#: time, so the search runs them again, with doubled time, on the parts still left.
+SAMPLING_COST = 100
 
 
 class Status(enum.Enum):

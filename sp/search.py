@@ -21,6 +21,7 @@ imports the ``planners`` package.
 from __future__ import annotations
 
 import logging
+import math
 import time
 from dataclasses import dataclass, field
 
@@ -31,11 +32,21 @@ from . import heuristics as h
 from .errors import PlanInterrupted, PlanningError
 from .model import Assembly
 from .plan import Plan, Step, Unresolved
-from .query import DEFAULT_CHAIN, RemovalQuery, RemovalResult, Status, load_planners
+from .query import (DEFAULT_CHAIN, DEFAULT_PLAN_TIME_LIMIT, DEFAULT_QUERY_TIME_LIMIT, SAMPLING_COST,
+                    RemovalQuery, RemovalResult, Status, load_planners)
 
-__all__ = ["plan", "PlanOptions", "Event"]
+__all__ = ["plan", "PlanOptions", "Event", "MESH_TOLERANCE_STEPS"]
 
 log = logging.getLogger("sp")
+
+#: For an assembly with mesh parts and no ``tolerance`` given: the contact tolerances tried in
+#: turn, as multiples of the default (1e-4 of the model's diagonal), while parts are left "not
+#: found". Meshes carry no exact geometry: tessellated contacts and zero-clearance fits (a ring
+#: on a rod, a pin in its bore) often pass only with some slack. The largest, 3.2e-3 of the
+#: diagonal, stays well below ``sp check``'s cap of 1/100. The plan states the tolerance it is
+#: valid at; the steps found at a finer one are valid there too (coarser erosion only shrinks the
+#: parts). Each step gets an equal share of the part budget.
+MESH_TOLERANCE_STEPS = (1.0, 8.0, 32.0)
 
 
 @dataclass(frozen=True)
@@ -49,6 +60,10 @@ class Event:
     direction: np.ndarray | None = None
     done: int = 0
     total: int = 0
+    query_left: float | None = None
+    """For ``"try"``: the seconds this try may take (the part's budget left, or less)."""
+    plan_left: float | None = None
+    """Seconds left of the plan's budget (None: no limit)."""
 
 
 @dataclass(frozen=True)
@@ -62,10 +77,18 @@ class PlanOptions:
     planners: tuple[str, ...] = DEFAULT_CHAIN
     """The planner chain, cheapest first (names from the ``sp.planners`` entry points)."""
     planner_settings: dict = field(default_factory=dict)
-    time_limit: float | None = None
-    """Seconds for the whole plan and at most for each query; None: no limit on the plan."""
-    query_time_limit: float = 10.0
-    """Seconds each query may take at most (sampling planners)."""
+    time_limit: float | None = DEFAULT_PLAN_TIME_LIMIT
+    """Seconds for the whole plan (``sp plan --plan-time-limit``); None: no limit on the plan."""
+    query_time_limit: float = DEFAULT_QUERY_TIME_LIMIT
+    """Seconds each part query may take, all planners together (``sp plan --time-limit``): the
+    budget of one part with the present parts fixed; it starts again when a part leaves."""
+    paths: int = 1
+    """Removal paths kept per step (``sp plan --paths K``): the one taken and up to ``K - 1``
+    alternatives with distinct exits (:meth:`_Search.alternatives`), for a robot that cannot reach
+    the first."""
+    first_slice: float = 10.0
+    """Seconds of a sampling planner's (OMPL's) first run on a part; each later round doubles it,
+    within the part's budget (iterative deepening, see :meth:`_Search.costly_step`)."""
     tolerance: float | None = None
     seed: int = 0
     use_experience: bool = True
@@ -110,19 +133,51 @@ def plan(assembly: Assembly, *, progress=None, planner_objects=None, **options) 
         raise PlanningError("--target is only for --op repair")
     if opts.time_limit is not None and not opts.time_limit > 0:
         raise PlanningError("time limit must be positive")
+    if not (isinstance(opts.paths, int) and not isinstance(opts.paths, bool) and 1 <= opts.paths <= 32):
+        raise PlanningError(f"paths must be a whole number from 1 to 32, not {opts.paths!r}")
+    for what, v in (("query time limit", opts.query_time_limit), ("first slice", opts.first_slice)):
+        if not (isinstance(v, (int, float)) and v > 0):
+            raise PlanningError(f"{what} must be positive")
     planners = list(planner_objects) if planner_objects is not None else \
         load_planners(opts.planners, opts.planner_settings)
     if not planners:
         raise PlanningError("no planner in the chain")
     planners.sort(key=lambda p: p.cost)
     from .world import World
-    try:
-        world = World(assembly, tolerance=opts.tolerance, broadphase=opts.broadphase)
-    except ValueError as e:
-        raise PlanningError(str(e)) from None
-    s = _Search(assembly, opts, planners, world, progress)
+
+    def world_at(tolerance):
+        try:
+            w = World(assembly, tolerance=tolerance, broadphase=opts.broadphase)
+        except ValueError as e:
+            raise PlanningError(str(e)) from None
+        gross = w.gross_overlap_message()
+        if gross:
+            where = f"{opts.scene}: " if opts.scene else ""
+            raise PlanningError(where + gross)
+        return w
+
+    world = world_at(opts.tolerance)
+    # meshes carry no exact geometry: with no tolerance given, a part not found at the default is
+    # tried again at coarser ones (MESH_TOLERANCE_STEPS), each with its share of the part budget
+    ladder = [world.tolerance]
+    if opts.tolerance is None and opts.operation != "repair" and any(p.mesh is not None for p in assembly.parts):
+        ladder = [world.tolerance * f for f in MESH_TOLERANCE_STEPS]
+    from dataclasses import replace as _replace
+    rung_opts = _replace(opts, query_time_limit=opts.query_time_limit / len(ladder)) if len(ladder) > 1 else opts
+    s = _Search(assembly, rung_opts, planners, world, progress)
+    s.last_rung = len(ladder) == 1
     try:
         result = s.run(targets)
+        for k, tol in enumerate(ladder[1:], 2):
+            if result.complete or s.timed_out or s.time_up() or \
+                    not any(u.reason == "not-found" for u in result.unresolved):
+                break
+            log.warning("%s: %d part%s not found at tolerance %.3g; trying again at %.3g (the plan is "
+                        "valid at the tolerance it states)", opts.scene or "the scene", len(result.unresolved),
+                        "s" if len(result.unresolved) != 1 else "", s.world.tolerance, tol)
+            s = _Search(assembly, rung_opts, planners, world_at(tol), progress, carry=s)
+            s.last_rung = k == len(ladder)
+            result = s.run(targets)
     except KeyboardInterrupt:
         partial = s.partial()
         if opts.check:
@@ -183,7 +238,10 @@ def _verified_part(assembly, result: Plan, k: int, tried: dict) -> Plan:
 
 
 class _Search:
-    def __init__(self, asm: Assembly, opts: PlanOptions, planners: list, world, progress):
+    def __init__(self, asm: Assembly, opts: PlanOptions, planners: list, world, progress, carry=None):
+        """``carry``: an earlier search of the same plan, at a finer tolerance, whose steps (valid
+        here too: a coarser tolerance erodes the parts further), clock, counters and records this
+        one continues from."""
         self.asm = asm
         self.opts = opts
         self.world = world
@@ -192,7 +250,7 @@ class _Search:
         self.straight = next((p for p in planners if p.name == "straight"), None)
         self.costly = [p for p in planners if p.name != "straight"]
         self.names = asm.names
-        self.t0 = time.monotonic()
+        self.t0 = time.monotonic() if carry is None else carry.t0
         self.deadline = None if opts.time_limit is None else self.t0 + opts.time_limit
         self.exp = h.Experience(enabled=opts.use_experience)
         self.axes = {p.name: h.principal_axes(p) for p in asm.parts}
@@ -207,11 +265,29 @@ class _Search:
         self.steps: list[Step] = []
         self.per_part: dict[str, dict] = {}
         self.calls: dict[str, int] = {}
+        # the planners' work per part over the whole plan (for the unresolved entries), and the
+        # seconds spent on each part since the last part left (its query's budget)
+        self.work: dict[str, dict] = {n: {"seconds": 0.0, "checks": 0, "planners": []} for n in self.names}
+        self.spent: dict[str, float] = {n: 0.0 for n in self.names}
+        self.last: dict[tuple, tuple[RemovalResult, float]] = {}  # (answer, seconds it was given)
         self.free: dict[tuple, RemovalResult] = {}
         self.tried: dict[str, list[str]] = {n: [] for n in self.names}
         self.changes = 0
         self.timed_out = False
         self.present_view = _PresentView(world)
+        self.tolerances = [world.tolerance]
+        self.last_rung = True
+        """False while a coarser tolerance is still to be tried (:func:`plan`'s ladder)."""
+        if carry is not None:
+            self.tolerances = carry.tolerances + [world.tolerance]
+            self.steps = list(carry.steps)
+            self.calls, self.per_part, self.work, self.tried = carry.calls, carry.per_part, carry.work, carry.tried
+            self.changes = carry.changes
+            import dataclasses
+            world.counters = dataclasses.replace(carry.world.counters)
+            for st in self.steps:
+                for p in st.parts:
+                    world.remove(p)
 
     # ------------------------------------------------------------------ set-up
 
@@ -262,8 +338,17 @@ class _Search:
     def time_up(self) -> bool:
         return self.deadline is not None and time.monotonic() > self.deadline
 
-    def query(self, part, directions, approach=None) -> RemovalQuery:
-        tl = self.opts.query_time_limit
+    def plan_left(self) -> float | None:
+        return None if self.deadline is None else max(0.0, self.deadline - time.monotonic())
+
+    def query_left(self, part) -> float:
+        """Seconds left of ``part``'s query budget (all planners together, since a part last left)."""
+        if not isinstance(part, str):
+            return self.opts.query_time_limit
+        return max(0.0, self.opts.query_time_limit - self.spent[part])
+
+    def query(self, part, directions, approach=None, time_limit: float | None = None) -> RemovalQuery:
+        tl = self.query_left(part) if time_limit is None else time_limit
         if self.opts.time_limit is not None:
             tl = min(tl, self.opts.time_limit)
         return RemovalQuery(part, self.world, tuple(directions), approach, tl, self.opts.seed,
@@ -275,6 +360,13 @@ class _Search:
         rec = self.per_part.setdefault(keyp, {"planner": None, "seconds": 0.0, "tries": 0})
         rec["seconds"] += r.seconds
         rec["tries"] += 1
+        for p in ((part,) if isinstance(part, str) else part):
+            w = self.work[p]
+            w["seconds"] += r.seconds
+            w["checks"] += int(r.checks)
+            if r.planner not in w["planners"]:
+                w["planners"].append(r.planner)
+            self.spent[p] += r.seconds
         if isinstance(part, str):
             self.tried[part].extend(t for t in r.tried if t not in self.tried[part])
 
@@ -291,16 +383,21 @@ class _Search:
         if not geometry_only:
             held = self.holders(part)
             if held:
-                # held by a fastener that is still in place: not worth a sweep until it has left
+                # held by a fastener that is still in place (a constraint: threads): no sweep
+                # until it has left; the report says so
+                label = f"straight: held by {', '.join(held)}"
+                if label not in self.tried[part]:
+                    self.tried[part].append(label)
                 return RemovalResult(Status.BLOCKED, "straight", blockers=frozenset(held),
-                                     complete=True, tried=(f"held by {', '.join(held)}",))
+                                     complete=True, tried=(label,))
         key = (part, "straight", h.direction_key(d))
         hit = self.free.get(key)
         if hit is not None:
             return hit
         if not self.exp.may_succeed(key, self.present_view):
             return None
-        self.progress(Event("try", part, "straight", d))
+        self.progress(Event("try", part, "straight", d, query_left=self.query_left(part),
+                            plan_left=self.plan_left()))
         r = self.straight.plan(self.query(part, (d,), d))
         self._account(part, r)
         if r.found:
@@ -311,8 +408,10 @@ class _Search:
 
     def remove(self, part, r: RemovalResult, approach) -> None:
         parts = (part,) if isinstance(part, str) else tuple(part)
+        alternatives = self.alternatives(part, r, approach) if self.opts.paths > 1 else ()
         step = Step(part, "remove", np.asarray(r.path, dtype=float), r.planner,
-                    None if approach is None else np.asarray(approach, dtype=float))
+                    None if approach is None else np.asarray(approach, dtype=float),
+                    alternatives=alternatives)
         if self.opts.robot is not None:
             step = self.opts.robot.attach(step, self.world)
         self.steps.append(step)
@@ -323,8 +422,79 @@ class _Search:
             self.world.remove(p)
             self.exp.part_left()
             self.exp.forget(p)
+        # the others' queries have changed (fewer parts present): their budgets start again
+        for n in self.spent:
+            self.spent[n] = 0.0
+        self.last.clear()
         self.progress(Event("step", part, r.planner, approach, done=len(self.names) -
-                            int(self.world.present_mask.sum()), total=len(self.names)))
+                            int(self.world.present_mask.sum()), total=len(self.names),
+                            plan_left=self.plan_left()))
+
+    @staticmethod
+    def run_planner(planner, query: RemovalQuery) -> RemovalResult:
+        """``planner.plan(query)``; a planner that fails with an error (a bug: planners answer,
+        they do not raise) costs that try, not the plan: the error is logged and the try counts as
+        blocked, with the error in its ``tried`` label."""
+        t0 = time.perf_counter()
+        try:
+            return planner.plan(query)
+        except (MemoryError, RecursionError, ArithmeticError, ValueError, TypeError, IndexError,
+                KeyError, AttributeError, RuntimeError, AssertionError) as e:
+            log.warning("planner %s failed on %s: %s: %s (the try counts as blocked; please report it)",
+                        planner.name, query.part, type(e).__name__, e)
+            log.debug("planner failure", exc_info=True)
+            return RemovalResult(Status.BLOCKED, planner.name, seconds=time.perf_counter() - t0,
+                                 tried=(f"{planner.name} (failed: {type(e).__name__})",))
+
+    def alternatives(self, part, r: RemovalResult, approach) -> tuple[tuple[str, np.ndarray], ...]:
+        """Up to ``paths - 1`` other removals of ``part`` with the present parts as they are: the
+        straight moves free along its axes and the approach directions, and, for a part that only a
+        costlier planner freed, what the other costly planners find (each given one first-round
+        slice); kept when their exit direction is more
+        than 30 degrees from every exit kept before, shortest first (the length any point of the
+        part travels, :meth:`World.segment_length` summed)."""
+        if not isinstance(part, str):
+            return ()
+        found: list[RemovalResult] = []
+        dirs = list(self.dirs[part])
+        for d in self.approaches:
+            if all(h.direction_key(d) != h.direction_key(x) for x in dirs):
+                dirs.append(d)
+        for d in dirs:
+            if self.time_up():
+                break
+            got = self.try_straight(part, d)
+            if got is not None and got.found:
+                found.append(got)
+        slice0 = min(self.opts.first_slice, self.opts.query_time_limit / max(1, len(self.costly)))
+        for planner in self.costly if r.planner != "straight" else ():
+            if planner.name == r.planner or self.time_up():
+                continue
+            got = self.run_planner(planner, self.query(part, [approach, *self.dirs[part]] if approach is not None
+                                                       else self.dirs[part], approach, time_limit=slice0))
+            self._account(part, got)
+            if got.found:
+                found.append(got)
+
+        def exit_of(res):
+            path = np.asarray(res.path, dtype=float)
+            return g.unit(path[-1, :3] - path[-2, :3]) if np.linalg.norm(path[-1, :3] - path[-2, :3]) > 0 \
+                else np.zeros(3)
+
+        def length(res):
+            path = np.asarray(res.path, dtype=float)
+            return sum(self.world.segment_length(part, a, b) for a, b in zip(path[:-1], path[1:]))
+
+        kept = [exit_of(r)]
+        out = []
+        for got in sorted(found, key=length):
+            e = exit_of(got)
+            if all(float(np.dot(e, k)) < math.cos(math.radians(30)) for k in kept):
+                kept.append(e)
+                out.append((got.planner, np.asarray(got.path, dtype=float)))
+            if len(out) >= self.opts.paths - 1:
+                break
+        return tuple(out)
 
     def reach_ok(self, part, r: RemovalResult) -> bool:
         """Whether the robot (when one is asked for) can do this move."""
@@ -477,34 +647,85 @@ class _Search:
         return None
 
     def costly_step(self, present, approach) -> bool:
-        """The costlier planners, cheapest first, each on every part (visible parts first), until
-        one removes a part. With two parts left, removing either is the same relative motion (the
-        other held still), so every planner is tried on the first before any on the second: the
-        cheap planners' failures on the second part would only delay the costly one that frees
-        the first."""
+        """The costlier planners, until one removes a part: iterative deepening over planners and
+        parts.
+
+        Round 0 runs every costlier planner, cheapest first, on every part (visible parts first),
+        each as experience allows and with :attr:`PlanOptions.first_slice` seconds at most, and at
+        most its share of the part's budget (so that no planner eats a part's whole budget before
+        the others have run; each runs at least once, with a quarter of that share where the
+        ones before it overran the budget). Each later round
+        gives every run that used all the time it was given (a sampling planner that found
+        nothing yet, a search cut short) another run with twice as much, on the parts still
+        left, the parts with the fewest blockers met first and on each part the sampling planners
+        first, until every part's query budget
+        (``query_time_limit``) or the plan's is spent. A planner that answered within its time
+        answers once per set of present parts: more time would not change its answer.
+
+        With two parts left, removing either is the same relative motion (the other held still):
+        the first spends its whole budget, every round, before the second gets its turn, and the
+        second gets only the deterministic planners, and only at the last tolerance of
+        :func:`plan`'s ladder (the cheap planners' failures on the second would only delay the
+        costly one that frees the first, or the coarser tolerance)."""
         order = self.visible_order(approach, present) if approach is not None else list(present)
         if len(order) == 2:
-            tries = [(planner, p) for p in order for planner in self.costly]
-        else:
-            tries = [(planner, p) for planner in self.costly for p in order]
-        for planner, p in tries:
-            if self.time_up():
-                return False
-            key = (p, planner.name)
-            if not self.exp.may_succeed(key, self.present_view):
-                continue
-            dirs = list(self.dirs[p])
-            if approach is not None:
-                dirs.insert(0, approach)
-            self.progress(Event("try", p, planner.name))
-            r = planner.plan(self.query(p, dirs, approach))
-            self._account(p, r)
-            if r.found and self.reach_ok(p, r):
-                self.remove(p, r, r.direction if r.direction is not None else approach)
+            # the first part's whole budget first, then the second's deterministic planners
+            first = [(planner, order[0]) for planner in self.costly]
+            second = [(planner, order[1]) for planner in self.costly if planner.cost < SAMPLING_COST]
+            if self._deepen(first, order, present, approach):
                 return True
-            self.exp.record(key, r.blockers, r.complete,
-                            reason="timeout" if r.status is Status.TIMEOUT else "blocked")
-        return False
+            # at a tolerance with a coarser one still to come, the coarser one is the better use of
+            # the time than the same relative motion seen from the other part
+            return self.last_rung and not self.time_up() and self._deepen(second, order, present, approach)
+        return self._deepen([(planner, p) for planner in self.costly for p in order], order, present,
+                            approach)
+
+    def _deepen(self, tries, order, present, approach) -> bool:
+        """The rounds of :meth:`costly_step` over ``tries`` ((planner, part) pairs, in order)."""
+        # the first round's slice: every planner gets its turn even on a small budget
+        slice0 = min(self.opts.first_slice, self.opts.query_time_limit / max(1, len(self.costly)))
+        rnd = 0
+        while True:
+            ran = False
+            if rnd > 0:
+                met = {p: len(self._blockers_of(p, frozenset(present))) for p in order}
+                # the sampling planners first (more time helps them most), then the rest by cost
+                tries = sorted(tries, key=lambda t: (met[t[1]], t[0].cost < SAMPLING_COST))
+            for planner, p in tries:
+                if self.time_up():
+                    return False
+                left = self.query_left(p)
+                if left <= 1e-3 and rnd > 0:
+                    continue
+                key = (p, planner.name)
+                if rnd == 0:
+                    if not self.exp.may_succeed(key, self.present_view):
+                        continue
+                else:
+                    prev, prev_given = self.last.get(key, (None, math.inf))
+                    # only what ran out of the time it was given is given more
+                    if prev is None or prev.status is not Status.TIMEOUT or prev.seconds < 0.8 * prev_given:
+                        continue
+                given = min(left, slice0 * (2 ** rnd))
+                if rnd == 0:
+                    # every planner runs once, even where the ones before it overran the budget
+                    given = max(given, 0.25 * slice0)
+                dirs = list(self.dirs[p])
+                if approach is not None:
+                    dirs.insert(0, approach)
+                self.progress(Event("try", p, planner.name, query_left=given, plan_left=self.plan_left()))
+                r = self.run_planner(planner, self.query(p, dirs, approach, time_limit=given))
+                self._account(p, r)
+                ran = True
+                if r.found and self.reach_ok(p, r):
+                    self.remove(p, r, r.direction if r.direction is not None else approach)
+                    return True
+                self.last[key] = (r, given)
+                self.exp.record(key, r.blockers, r.complete,
+                                reason="timeout" if r.status is Status.TIMEOUT else "blocked")
+            if not ran:
+                return False
+            rnd += 1
 
     def blocking_graph(self, d, present) -> dict[str, frozenset[str]]:
         out = {}
@@ -536,37 +757,101 @@ class _Search:
                     return True
         return False
 
+    def entry(self, parts, reason: str, blocked_by=(), cycle=()) -> Unresolved:
+        """An unresolved entry with what was tried on its parts: the labels of the tries, the
+        planners that ran, their seconds and collision checks."""
+        parts = tuple(parts)
+        tried = tuple(dict.fromkeys(t for p in parts for t in self.tried[p]))
+        planners = tuple(dict.fromkeys(n for p in parts for n in self.work[p]["planners"]))
+        seconds = 0.0 if self.opts.reproducible else sum(self.work[p]["seconds"] for p in parts)
+        checks = 0 if self.opts.reproducible else sum(self.work[p]["checks"] for p in parts)
+        return Unresolved(parts, reason, tuple(blocked_by), tried, planners, round(seconds, 6), checks,
+                          tuple(cycle))
+
     def unresolved(self, present, stop_when_removed) -> list[Unresolved]:
+        """What is left, and why (plan-format.md). "inseparable" only where it is shown: every
+        part of the set is locked (:meth:`locked`: each small motion of it collides) and the set
+        is all that is left or a set no straight move of its own parts leaves. A fastening that
+        deadlocks with the geometry is "blocked", with the cycle. Everything else is "not-found":
+        not found within the budget by the planners tried, which proves nothing."""
         out: list[Unresolved] = []
         if not present:
             return out
         ps = frozenset(present)
         if self.timed_out:
-            for p in present:
-                out.append(Unresolved((p,), "timeout", (), tuple(self.tried[p])))
-            return out
-        # inseparable sets: the sink components of the union of the blocking graphs over directions
+            return [self.entry((p,), "timeout") for p in present]
         seen: set[str] = set()
         free_somewhere = {k[0] for k in self.free}
         for p in present:
             # free to leave along some direction, but the robot could not do it
             if p in self.unreachable and (p in free_somewhere or not self._blockers_of(p, ps)):
-                out.append(Unresolved((p,), "unreachable", (), tuple(self.tried[p])))
+                out.append(self.entry((p,), "unreachable"))
                 seen.add(p)
         union_graph = {p: self._blockers_of(p, ps) for p in present}
-        for comp in _sink_components(union_graph, [p for p in present if p not in seen]):
-            if len(comp) >= 2 and all(union_graph[p] <= comp for p in comp):
-                members = tuple(p for p in present if p in comp and p not in seen)
-                if len(members) >= 2:
-                    out.append(Unresolved(members, "inseparable", tuple(sorted(
-                        set().union(*(union_graph[p] for p in members)) - set(members))),
-                        tuple(sorted({t for p in members for t in self.tried[p]}))))
-                    seen |= set(members)
+        cycles = self.fastening_cycles(present)
+        rest = [p for p in present if p not in seen]
+        locked = {p for p in rest if p not in cycles and self.locked(p)}
+        if len(rest) >= 2 and set(rest) <= locked:
+            out.append(self.entry(rest, "inseparable"))
+            return out
+        for comp in _sink_components(union_graph, rest):
+            members = tuple(p for p in rest if p in comp)
+            if len(members) >= 2 and set(members) <= locked:
+                out.append(self.entry(members, "inseparable", sorted(
+                    set().union(*(union_graph[p] for p in members)) - set(members))))
+                seen |= set(members)
         for p in present:
             if p in seen:
                 continue
-            reason = "unreachable" if p in self.unreachable else "blocked"
-            out.append(Unresolved((p,), reason, tuple(sorted(union_graph[p])), tuple(self.tried[p])))
+            if p in cycles:
+                out.append(self.entry((p,), "blocked", sorted(union_graph[p] | set(self.holders(p))),
+                                      cycles[p]))
+            else:
+                reason = "unreachable" if p in self.unreachable else "not-found"
+                out.append(self.entry((p,), reason, sorted(union_graph[p])))
+        return out
+
+    def locked(self, part: str) -> bool:
+        """Whether every small motion of ``part`` collides with the present parts: translations
+        by twice the tolerance along 26 directions (the cube's faces, edges and corners) and turns
+        both ways about the three world axes through its centre by the angle that moves a point at
+        half its smallest extent from the centre by four times the tolerance. A part that only
+        touches its neighbours is never locked (it can leave the contact); one caged on every side
+        is."""
+        w = self.world
+        step = 2.0 * w.tolerance
+        box = w.part_box(part)
+        c = box.center
+        radius = max(0.25 * float(np.min(box.size)), 1e-300)  # step / radius: the angle
+        dirs = [np.array([x, y, z], dtype=float) for x in (-1, 0, 1) for y in (-1, 0, 1) for z in (-1, 0, 1)
+                if (x, y, z) != (0, 0, 0)]
+        for d in dirs:
+            if w.is_valid(part, g.pose(step * g.unit(d))):
+                return False
+        for k in range(3):
+            for sgn in (1.0, -1.0):
+                q = g.quat_from_axis_angle(np.eye(3)[k], sgn * step / radius)
+                t = c - g.quat_matrix(q) @ c
+                if w.is_valid(part, g.pose(t, q)):
+                    return False
+        return True
+
+    def fastening_cycles(self, present) -> dict[str, tuple[str, ...]]:
+        """Parts on a deadlock between a fastening and the geometry (a held part blocks its own
+        fastener): part -> the links of its cycle, e.g. ``("lid held by bolt1", "bolt1 blocked by
+        lid")`` (:func:`sp.heuristics.fastening_cycles`, from each present part's complete
+        straight-move blockers, one set per direction tried)."""
+        ps = frozenset(present)
+        held = {p: self.holders(p) for p in present if self.holders(p)}
+        if not held:
+            return {}
+        moves = {p: [self.exp.failures[k].blockers & ps for k in self.exp.of_part(p)
+                     if k[1] == "straight" and self.exp.failures[k].complete] for p in present}
+        out: dict[str, tuple[str, ...]] = {}
+        for cyc in h.fastening_cycles(held, moves):
+            links = tuple(f"{a} {rel} {b}" for a, rel, b in cyc)
+            for a, _, _ in cyc:
+                out.setdefault(a, links)
         return out
 
     def _blockers_of(self, p, present) -> frozenset[str]:
@@ -677,7 +962,7 @@ class _Search:
     def partial(self) -> Plan:
         """The plan found so far (after an interruption): the remaining parts are unresolved."""
         present = self.present_list()
-        unresolved = [Unresolved((p,), "timeout", (), tuple(self.tried[p])) for p in present]
+        unresolved = [self.entry((p,), "timeout") for p in present]
         steps = list(self.steps)
         op = self.opts.operation
         if op == "repair":
@@ -715,6 +1000,8 @@ class _Search:
             "seed": self.opts.seed,
             "planners": [p.name for p in self.planners],
         }
+        if len(self.tolerances) > 1:
+            stats["tolerances_tried"] = [float(t) for t in self.tolerances]
         for rec in self.per_part.values():
             rec["seconds"] = 0.0 if self.opts.reproducible else round(rec["seconds"], 6)
         if self.opts.robot is not None:
@@ -731,7 +1018,8 @@ class _Search:
         plan = Plan(op if op != "assembly" else "disassembly", tuple(steps), w.tolerance,
                     w.boundary, complete, tuple(unresolved), self.opts.scene,
                     (targets[0] if len(targets) == 1 else targets) if op == "repair" else None,
-                    stats, self.asm.units)
+                    stats, self.asm.units,
+                    tuple((a, b, float(d)) for (a, b), d in sorted(w.allowances.items())))
         if op == "assembly":
             plan = plan.assembly()
         self.progress(Event("done", done=len(self.steps), total=len(self.names)))

@@ -44,7 +44,7 @@ import io
 import logging
 import math
 import weakref
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
@@ -725,6 +725,17 @@ def figure(assembly, plan=None, *, step: int | None = None, at: float = 0.5, fra
         traces.append(go.Scatter3d(x=xs, y=ys, z=zs, mode="lines", line=dict(color="#f58518", width=3,
                                                                           dash="dot"),
                                    hoverinfo="skip", showlegend=False, name="paths"))
+        # the other removal paths kept per step (sp plan --paths K)
+        xs, ys, zs = [], [], []
+        for s in plan.steps:
+            for _, alt in s.alternatives:
+                tr = _track(meshes, replace(s, path=np.asarray(alt, dtype=float)))
+                for k, lst in enumerate((xs, ys, zs)):
+                    lst += list(tr[:, k]) + [None]
+        if xs:
+            traces.append(go.Scatter3d(x=xs, y=ys, z=zs, mode="lines", line=dict(color="#54a24b", width=2,
+                                                                              dash="dash"),
+                                       hoverinfo="skip", showlegend=False, name="alternative paths"))
 
     size = view.hi - view.lo
     ratio = size / float(np.max(size))
@@ -1144,6 +1155,9 @@ class _Painter:
             for s in self.plan.steps:
                 p = self.project(_track(self.meshes, s))
                 ax.plot(p[:, 0], p[:, 1], color="#f58518", lw=1.0, ls=":")
+                for _, alt in s.alternatives:
+                    p = self.project(_track(self.meshes, replace(s, path=np.asarray(alt, dtype=float))))
+                    ax.plot(p[:, 0], p[:, 1], color="#54a24b", lw=0.8, ls="--")
         if st.robot and f.robot is not None and len(f.robot.links):
             for a, b in f.robot.links:
                 p = self.project([a, b])
@@ -1351,7 +1365,8 @@ def add_arguments(parser) -> None:
     parser.add_argument("--labels", action="store_true", help="write part names")
     parser.add_argument("--boundary", action="store_true", help="draw the plan's boundary box")
     parser.add_argument("--approach", action="store_true", help="draw each step's approach direction")
-    parser.add_argument("--paths", action="store_true", help="draw every removal path (dotted)")
+    parser.add_argument("--paths", action="store_true", help="draw every removal path (dotted), and the "
+                        "other paths kept by sp plan --paths K (dashed)")
     parser.add_argument("--no-robot", action="store_true", help="do not draw the robot")
     parser.add_argument("--color-by", choices=("state", "part"), default="state",
                         help="colour by state (present, moving, out, unresolved) or by part")

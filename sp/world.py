@@ -117,15 +117,18 @@ class World:
     allow_initial_overlap:
         parts that already overlap in the assembled state (deeper than the tolerance) are given a
         pairwise allowance: for that pair only, the meshes are eroded further, by the least amount
-        that separates them as assembled (found by bisection, at most ``max_allowance`` of the
-        smaller part's size). Motions that keep the overlap are then valid and motions that deepen
-        it are not. Each allowance is logged and listed in :attr:`allowances`.
+        that separates them as assembled (found by bisection). Motions that keep the overlap are
+        then valid and motions that deepen it are not. Each allowance is logged and listed in
+        :attr:`allowances` (pair -> the overlap depth allowed). An overlap deeper than
+        ``max_allowance`` of the smaller part's size (its smallest extent) is *gross*, a fault of
+        the model rather than of its tessellation: it gets no allowance and is listed in
+        :attr:`gross_overlaps` (pair -> measured depth), which :func:`sp.search.plan` refuses.
     """
 
     def __init__(self, assembly: m.Assembly, *, tolerance: float | None = None,
                  resolution: float | None = None, broadphase: bool = True,
                  tessellation: Tessellation | None = None, allow_initial_overlap: bool = True,
-                 max_allowance: float = 0.05, resolution_scale: float = 1.0):
+                 max_allowance: float = 0.1, resolution_scale: float = 1.0):
         import fcl  # noqa: F401  (fail early with a clear message if missing)
 
         self.assembly = assembly
@@ -197,6 +200,8 @@ class World:
         self.counters = Counters()
         self._pair: dict[tuple[int, int], tuple] = {}
         self.allowances: dict[tuple[str, str], float] = {}
+        self.gross_overlaps: dict[tuple[str, str], float] = {}
+        self.max_allowance = float(max_allowance)
         if allow_initial_overlap:
             self._make_allowances(max_allowance)
 
@@ -223,14 +228,16 @@ class World:
             i, j = self.index[a], self.index[b]
             pa, pb = self.assembly.parts[i], self.assembly.parts[j]
             size = float(min(np.min(self.envelopes[i].size), np.min(self.envelopes[j].size)))
-            cap = max_allowance * size
+            # the overlap depth d of a pair that the extra erosion x (each part) just separates is
+            # d = tolerance + 2 x (each part is already eroded by half the tolerance)
+            cap = max(0.5 * (max_allowance * size - self.tolerance), 0.0)
 
             def apart(extra):
                 ga, gb = self._bvh(pa, self.erosion + extra), self._bvh(pb, self.erosion + extra)
                 oa, ob = fcl.CollisionObject(ga, fcl.Transform()), fcl.CollisionObject(gb, fcl.Transform())
                 return (not fcl.collide(oa, ob, self._req, fcl.CollisionResult())), ga, gb
 
-            lo, hi = 0.0, self.tolerance
+            lo, hi = 0.0, min(self.tolerance, cap)
             ok, ga, gb = apart(hi)
             if not ok and cap > hi and not apart(cap)[0]:
                 ok = False   # hopeless: one try at the cap instead of doubling up to it
@@ -239,8 +246,12 @@ class World:
                     lo, hi = hi, min(cap, 2 * hi)
                     ok, ga, gb = apart(hi)
             if not ok:
-                log.warning("parts %s and %s overlap by more than %.3g in the assembled state; "
-                            "raise --tolerance or fix the scene", a, b, cap)
+                depth = self._gross_depth(apart, cap, size)
+                self.gross_overlaps[(a, b)] = depth
+                log.warning("parts %s and %s overlap by %s in the assembled state, more than %g of the "
+                            "smaller part's size (%.3g): no allowance", a, b,
+                            "more than the smaller part's size" if depth == math.inf else f"about {depth:.3g}",
+                            max_allowance, size)
                 continue
             for _ in range(12):
                 mid = 0.5 * (lo + hi)
@@ -249,13 +260,56 @@ class World:
                     hi, ga, gb = mid, ga_m, gb_m
                 else:
                     lo = mid
+            # the pair keeps the gap that touching parts have (a tolerance): a motion may deepen
+            # the assembled overlap by less than the tolerance, as it may press touching parts
+            # together by less than the tolerance (a tessellated thread's overlap varies that much
+            # between its facet layers along the helix)
+            ga, gb = apart(hi + self.erosion)[1:]
             self._pair[(i, j)] = (fcl.CollisionObject(ga, fcl.Transform()), fcl.CollisionObject(gb, fcl.Transform()))
             self._pair[(j, i)] = (fcl.CollisionObject(gb, fcl.Transform()), fcl.CollisionObject(ga, fcl.Transform()))
-            self.allowances[(a, b)] = 2 * hi
+            depth = self.tolerance + 2 * hi
+            self.allowances[(a, b)] = depth
             self._start_hits[i] = self._start_hits[i] - {j}
             self._start_hits[j] = self._start_hits[j] - {i}
             log.warning("parts %s and %s overlap in the assembled state (by about %.3g); motions that "
-                        "keep that overlap are allowed, motions that deepen it are not", a, b, 2 * hi)
+                        "keep that overlap are allowed, motions that deepen it are not", a, b, depth)
+
+    def _gross_depth(self, apart, cap: float, size: float) -> float:
+        """The depth of an overlap known to exceed the allowance: the least extra erosion that
+        separates the pair (as for an allowance: depth = tolerance + twice the extra), by doubling
+        from ``cap`` up to half the smaller part's smallest extent and a few bisections (a measure for the
+        message, not an allowance); ``inf`` when even eroding the smaller part away does not."""
+        lo = hi = max(cap, self.tolerance)
+        top = 0.5 * size   # eroded by half its smallest extent, the smaller part is gone
+        while hi < top:
+            hi = min(top, 2 * hi)
+            if apart(hi)[0]:
+                break
+            lo = hi
+        else:
+            return math.inf
+        # each try meshes both parts again: a few bisections, the depth to a few per cent
+        for _ in range(4):
+            mid = 0.5 * (lo + hi)
+            if apart(mid)[0]:
+                hi = mid
+            else:
+                lo = mid
+        return self.tolerance + (lo + hi)
+
+    def gross_overlap_message(self) -> str | None:
+        """One line per gross overlap (pair and measured depth), or None when there is none."""
+        if not self.gross_overlaps:
+            return None
+        lines = []
+        for (a, b), depth in self.gross_overlaps.items():
+            i, j = self.index[a], self.index[b]
+            size = float(min(np.min(self.envelopes[i].size), np.min(self.envelopes[j].size)))
+            how = "more than the smaller part's size" if depth == math.inf else f"about {depth:.4g}"
+            lines.append(f"parts {a} and {b} overlap by {how} in the assembled state, "
+                         f"more than {self.max_allowance:g} of the smaller part's size ({size:.4g}): the model is "
+                         "wrong there (fix the scene), or give a larger --tolerance")
+        return "; ".join(lines)
 
     def _pair_objects(self, i: int, j: int):
         """(moving object of i, static object of j) for the narrow phase of the pair."""

@@ -49,3 +49,15 @@ def removal_query(world, part, seed=0, time_limit=30.0):
     for a in h.principal_axes(world.assembly.part(part)):
         dirs += [a, -a]
     return RemovalQuery(part, world, tuple(dirs), None, time_limit, seed)
+
+
+def run_main(capsys, *args) -> tuple[int, str, str]:
+    """``sp ARGS`` in this process (the command's code path without its final ``os._exit``):
+    (exit code, stdout, stderr)."""
+    from sp.cli import main
+    try:
+        code = main([str(a) for a in args])
+    except SystemExit as e:  # argparse
+        code = e.code
+    out = capsys.readouterr()
+    return code, out.out, out.err

@@ -19,8 +19,9 @@ import pytest
 from sp.errors import SceneError
 from sp.formats import load
 from sp.formats import meshdir
+from conftest import run_main  # noqa: E402
 
-trimesh = pytest.importorskip("trimesh")
+import trimesh  # noqa: E402  (a hard dependency: imported, never skipped)
 
 SHARED = Path(__file__).resolve().parent.parent.parent / "shared" / "data"
 needs_data = pytest.mark.skipif(not SHARED.is_dir(), reason=f"the shared data folder is not at {SHARED}")
@@ -29,14 +30,6 @@ ATA = SHARED / "ata-rotational"
 CHAIN = "straight,follow,axis-path,hinge,ompl-se3"
 
 
-def run_main(capsys, *args) -> tuple[int, str, str]:
-    from sp.cli import main
-    try:
-        code = main([str(a) for a in args])
-    except SystemExit as e:  # argparse
-        code = e.code
-    out = capsys.readouterr()
-    return code, out.out, out.err
 
 
 def rot(axis: str, t: float) -> np.ndarray:

@@ -187,7 +187,8 @@ def test_failures_are_reported_with_reasons(tmp_path, capsys):
     lst = tmp_path / "list.txt"
     lst.write_text("# the scenes\ngood.sp\nring.sp\n\nbad.sp\nmissing.sp\n")
     out = tmp_path / "out"
-    assert sp_main(["-q", "batch", f"@{lst}", "-o", str(out), "--workers", "2"]) == 2
+    # straight moves only: the ring on its bar would otherwise get the default chain's budget
+    assert sp_main(["-q", "batch", f"@{lst}", "-o", str(out), "--workers", "2", "--planner", "straight"]) == 2
     rows = {r["name"]: r for r in _rows(out)}
     assert list(rows) == ["good", "ring", "bad", "missing"]
     assert rows["good"]["status"] == "complete" and rows["good"]["complete"] == "true"
@@ -199,9 +200,10 @@ def test_failures_are_reported_with_reasons(tmp_path, capsys):
     assert rows["missing"]["status"] == "error" and "no such file" in rows["missing"]["reason"]
     assert rows["bad"]["plan"] == "" and not (out / "plans" / "bad.plan.json").exists()
     # again: the good and the incomplete plan are kept, the failures are tried again
-    rep = b.run_batch(b.expand_scenes([f"@{lst}"]), out, workers=2)
+    straight = b.PlanOptions(planners=("straight",))
+    rep = b.run_batch(b.expand_scenes([f"@{lst}"]), out, straight, workers=2)
     assert [r.resumed for r in rep.results] == [True, True, False, False]
-    rep = b.run_batch(b.expand_scenes([f"@{lst}"]), out, workers=2, redo_incomplete=True)
+    rep = b.run_batch(b.expand_scenes([f"@{lst}"]), out, straight, workers=2, redo_incomplete=True)
     assert [r.resumed for r in rep.results] == [True, False, False, False]
     assert rep.results[1].status is b.Status.INCOMPLETE
 
@@ -266,6 +268,8 @@ def ray_cluster():
     runs Ray): ``(address, helper pid)``, stopped at the end."""
     import importlib.util
     if importlib.util.find_spec("ray") is None:
+        if os.environ.get("CI"):  # .ci/run installs the ray extra: missing there, it is a failure
+            pytest.fail("CI installs the ray extra, but Ray is not importable")
         pytest.skip("Ray is not installed (pip install 'sp-planner[ray]')")
     head = subprocess.Popen([sys.executable, "-c", _RAY_HEAD], stdin=subprocess.PIPE,
                             stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, text=True)

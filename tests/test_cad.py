@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import json
 import math
+import os
 import subprocess
 import sys
 from pathlib import Path
@@ -31,7 +32,9 @@ IGES = SHARED / "data" / "iges" / "occt"
 STEP_DATA = REPO / "tests" / "data" / "step"
 SP = [sys.executable, "-m", "sp.cli"] if not (REPO / ".venv" / "bin" / "sp").exists() else [str(REPO / ".venv" / "bin" / "sp")]
 
-needs_occ = pytest.mark.skipif(not occ.available(), reason="the extra sp[cad] (cadquery-ocp) is not installed")
+# the extra is optional for a user; CI installs it (.ci/run), so there a missing OpenCASCADE fails
+needs_occ = pytest.mark.skipif(not occ.available() and not os.environ.get("CI"),
+                               reason="the extra sp[cad] (cadquery-ocp) is not installed")
 
 
 def need_shared():

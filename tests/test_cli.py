@@ -12,7 +12,7 @@ from pathlib import Path
 
 import pytest
 
-from conftest import REPO, SCENES
+from conftest import REPO, SCENES, run_main
 
 BLOCKS = str(SCENES / "blocks_model.sp")
 
@@ -82,23 +82,32 @@ def test_repair_of_inblock(tmp_path):
 
 
 def test_an_incomplete_plan_exits_2_and_is_still_written(tmp_path):
+    """Plain ``sp plan`` on a ring caged on a bar: the whole default chain runs on it within its
+    budget (a short one here), and the report says "not found within budget", never
+    "inseparable": nothing proved it."""
     from sp.formats import kr
     from sp.generators import ring_on_closed_bar
+    from sp.query import DEFAULT_CHAIN
     scene = tmp_path / "ring.sp"
     scene.write_text(kr.dumps(ring_on_closed_bar(free_blocks=1)))
     out = tmp_path / "ring.plan.json"
-    r = sp_cmd("plan", scene, "-o", out)
+    r = sp_cmd("plan", scene, "-o", out, "--time-limit", "4")
     assert r.returncode == 2, r.stderr
     assert "unresolved" in r.stderr and "bar" in r.stderr and "ring" in r.stderr
+    assert "not found within budget" in r.stderr and "inseparable" not in r.stderr
     d = json.loads(out.read_text())
     assert not d["complete"] and [s["part"] for s in d["steps"]] == ["free_1"]
-    assert d["unresolved"] == [{"parts": ["bar", "ring"], "reason": "inseparable", "blocked_by": [],
-                                "tried": d["unresolved"][0]["tried"]}]
-    r = sp_cmd("check", scene, out)
-    assert r.returncode == 0 and "incomplete" in r.stderr
+    got = {u["part"]: u for u in d["unresolved"]}
+    assert set(got) == {"bar", "ring"}
+    assert got["bar"]["blocked_by"] == ["ring"] and got["ring"]["blocked_by"] == ["bar"]
+    for u in got.values():
+        assert u["reason"] == "not-found" and u["tried"] and u["checks"] > 0
+    # every planner of the default chain ran on the first part, the sampling one too
+    ran = set().union(*(u["planners"] for u in got.values()))
+    assert ran == set(DEFAULT_CHAIN), ran
+    assert sp_cmd("check", scene, out).returncode == 0
 
 
-@pytest.mark.slow
 def test_reproducible_plans_from_the_command(tmp_path):
     a, b = tmp_path / "a.json", tmp_path / "b.json"
     for out in (a, b):
@@ -137,16 +146,6 @@ BAD_INPUT = {
 }
 
 
-def run_main(capsys, *args) -> tuple[int, str, str]:
-    """``sp ARGS`` in this process (the same code path as the command, without its final
-    ``os._exit``): (exit status, stdout, stderr)."""
-    from sp.cli import main
-    try:
-        code = main([str(a) for a in args])
-    except SystemExit as e:  # argparse
-        code = e.code
-    out = capsys.readouterr()
-    return code, out.out, out.err
 
 
 def test_bad_input_exits_1_with_one_line_from_the_command(tmp_path):
@@ -179,6 +178,9 @@ def test_a_malformed_scene_names_the_file_and_line(tmp_path):
 BAD_OPTIONS = {
     "unknown operation": ("plan", BLOCKS, "--op", "explode"),
     "time limit not a number": ("plan", BLOCKS, "--time-limit", "soon"),
+    "time limit negative": ("plan", BLOCKS, "--time-limit=-1"),
+    "plan time limit zero": ("plan", BLOCKS, "--plan-time-limit", "0"),
+    "empty planner chain": ("plan", BLOCKS, "--planner", ","),
     "unknown option": ("plan", BLOCKS, "--frobnicate"),
 }
 
@@ -207,7 +209,7 @@ def test_check_rejects_a_tampered_plan_one_line_per_problem(blocks_plan, tmp_pat
 def test_progress_bar_only_on_a_terminal(tmp_path, blocks_plan):
     """On a terminal (a pseudo-terminal here) stderr shows the progress bar ("planning", then the
     planner and part being tried); piped, it shows only the summary."""
-    pty = pytest.importorskip("pty")
+    import pty  # the standard library (POSIX)
     master, slave = pty.openpty()
     env = dict(os.environ, COLUMNS="120", TERM="xterm")
     p = subprocess.Popen([sys.executable, "-m", "sp.cli", "plan", BLOCKS, "-o", str(tmp_path / "t.json")],

@@ -27,7 +27,7 @@ from sp.formats import kr  # noqa: E402
 from sp.plan import Plan, check  # noqa: E402
 from sp.search import plan  # noqa: E402
 
-from conftest import REPO, SCENES  # noqa: E402
+from conftest import REPO, SCENES, run_main  # noqa: E402
 
 COMMON = dict(deadline=None, derandomize=True, database=None,
               suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])
@@ -128,14 +128,6 @@ def test_plans_written_by_the_command_pass_the_command_check(tmp_path):
         assert c.returncode == 0, (case, o, err)
 
 
-def run_main(capsys, *args) -> tuple[int, str, str]:
-    from sp.cli import main
-    try:
-        code = main([str(a) for a in args])
-    except SystemExit as e:
-        code = e.code
-    out = capsys.readouterr()
-    return code, out.out, out.err
 
 
 def test_sp_plan_refuses_to_write_a_plan_that_fails_its_own_check(tmp_path, monkeypatch, capsys):

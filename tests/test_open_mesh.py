@@ -18,8 +18,9 @@ from sp import geometry as g
 from sp.errors import SceneError
 from sp.formats import load
 from sp.formats import meshdir
+from conftest import run_main  # noqa: E402
 
-trimesh = pytest.importorskip("trimesh")
+import trimesh  # noqa: E402  (a hard dependency: imported, never skipped)
 
 
 def box(lo, hi, size=None) -> "trimesh.Trimesh":
@@ -53,14 +54,6 @@ def cup_and_peg(tmp_path):
     return folder
 
 
-def run_main(capsys, *args) -> tuple[int, str, str]:
-    from sp.cli import main
-    try:
-        code = main([str(a) for a in args])
-    except SystemExit as e:  # argparse
-        code = e.code
-    out = capsys.readouterr()
-    return code, out.out, out.err
 
 
 # ------------------------------------------------------------------------------------ reading

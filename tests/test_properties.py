@@ -11,7 +11,7 @@ import sys
 
 import pytest
 
-hypothesis = pytest.importorskip("hypothesis")
+import hypothesis
 from hypothesis import HealthCheck, example, given, settings  # noqa: E402
 from hypothesis import strategies as st  # noqa: E402
 
@@ -71,7 +71,8 @@ def test_plans_of_bolted_assemblies_pass_check_many(asm):
 
 
 def _check_ring(asm, pairs: int, free: int) -> None:
-    p = plan(asm, reproducible=True)
+    # straight moves only: the default chain would spend its whole budget on the captive pair
+    p = plan(asm, reproducible=True, planners=("straight",))
     assert not p.complete
     assert sp.check(asm, p).ok
     captive = {n for n in asm.names if n.startswith(("bar", "ring"))}
@@ -80,10 +81,10 @@ def _check_ring(asm, pairs: int, free: int) -> None:
     grouped = {n for s in p.steps if not isinstance(s.part, str) for n in s.part}
     assert reported == captive - grouped and not (reported & grouped)
     for u in p.unresolved:
-        assert u.reason in ("inseparable", "blocked")
+        # nothing proves that the ring cannot come off (it rattles on the bar): not found
+        assert u.reason == "not-found"
         assert set(u.parts) <= captive
-        if u.reason == "blocked":
-            assert u.blocked_by and set(u.blocked_by) <= captive
+        assert u.blocked_by and set(u.blocked_by) <= captive
         assert u.tried
     # the free blocks leave; at most pairs - 1 pairs leave as one body (a group step)
     moved = [s.part for s in p.steps]

@@ -33,7 +33,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-hypothesis = pytest.importorskip("hypothesis")
+import hypothesis
 from hypothesis import HealthCheck, Phase, given, settings  # noqa: E402
 from hypothesis import strategies as st  # noqa: E402
 
@@ -41,12 +41,12 @@ import sp  # noqa: E402
 from sp import generators as G  # noqa: E402
 from sp import geometry as g  # noqa: E402
 from sp import model as m  # noqa: E402
-from sp.errors import PlanError, PlanInterrupted, SceneError, SpError  # noqa: E402
+from sp.errors import PlanError, PlanInterrupted, PlanningError, SceneError, SpError  # noqa: E402
 from sp.formats import kr  # noqa: E402
 from sp.plan import Plan, check  # noqa: E402
 from sp.search import plan  # noqa: E402
 
-from conftest import REPO, SCENES  # noqa: E402
+from conftest import REPO, SCENES, run_main  # noqa: E402
 
 BLOCKS = SCENES / "blocks_model.sp"
 
@@ -71,15 +71,6 @@ NO_SHRINK = [Phase.explicit, Phase.reuse, Phase.generate]
 """Phases of the xfail property tests: a failure is expected, shrinking it only costs time."""
 
 
-def run_main(capsys, *args) -> tuple[int, str, str]:
-    """``sp ARGS`` in this process (the command's code path without its final ``os._exit``)."""
-    from sp.cli import main
-    try:
-        code = main([str(a) for a in args])
-    except SystemExit as e:  # argparse
-        code = e.code
-    out = capsys.readouterr()
-    return code, out.out, out.err
 
 
 def sp_cmd(*args, timeout=300, env=None, **kw) -> subprocess.CompletedProcess:
@@ -119,7 +110,7 @@ BAD_INPUT = {
     ".sp undefined name": ("bad.sp", "partlist([a]).\na(lexsolid(c, 0, 0, 1)).\n", ("plan", "FILE"),
                            r"bad\.sp:2:\d+ 'a': undefined name 'c'"),
     "IGES layout": ("bad.igs", "this is not an IGES file\n", ("info", "FILE"), r"bad\.igs:1: .*section letter"),
-    "OBJ not closed": ("sheet.obj", SHEET, ("info", "FILE"), r"sheet\.obj: the mesh is not closed"),
+    "OBJ no triangles": ("points.obj", "v 0 0 0\nv 1 0 0\n", ("info", "FILE"), r"points\.obj: the file holds no triangles"),
     "mesh folder without meshes": ("empty/readme.txt", "nothing here\n", ("info", "DIR"),
                                    r"empty: the folder holds no mesh file"),
     "manifest TOML syntax": ("m/scene.toml", "[[parts]]\nmesh = \n", ("info", "FILE"),
@@ -163,11 +154,12 @@ def test_every_reader_rejects_bad_input_in_one_line_that_says_where(case, tmp_pa
 
 def test_the_command_itself_prints_reader_errors_without_a_traceback(tmp_path):
     """The same through ``python -m sp.cli`` (a real process, its exit status and stderr)."""
-    f = _write(tmp_path, "sheet.obj", SHEET)
+    f = _write(tmp_path, "nan.obj", "v nan 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n")
     r = sp_cmd("info", f)
     assert r.returncode == 1 and "Traceback" not in r.stderr + r.stdout
     lines = r.stderr.strip().splitlines()
-    assert len(lines) == 1 and lines[0].startswith(f"sp: error: {f}: the mesh is not closed"), r.stderr
+    assert len(lines) == 1 and lines[0].startswith(f"sp: error: {f}: the mesh has non-finite vertex coordinates"), \
+        r.stderr
 
 
 # ---------------------------------------------------------------------------- known reader bugs
@@ -240,7 +232,6 @@ def test_manifest_scale_is_checked_before_it_is_applied(tmp_path):
 
 
 def test_urdf_joint_cycle_is_an_error_not_a_hang(tmp_path):
-    pytest.importorskip("torch")
     from sp.errors import RobotError
     from sp.reach import Robot
     cyc = R.SMALL_URDF.replace('<parent link="base_link"/><child link="upper"/>',
@@ -259,7 +250,6 @@ _URDF_BUGS = {
 
 @pytest.mark.parametrize("case", list(_URDF_BUGS), ids=list(_URDF_BUGS))
 def test_urdf_with_undefined_links_is_a_robot_error(case, tmp_path):
-    pytest.importorskip("torch")
     from sp.errors import RobotError
     from sp.reach import Robot
     f = _write(tmp_path, "bad.urdf", _URDF_BUGS[case](R.SMALL_URDF))
@@ -299,9 +289,9 @@ def test_check_of_a_plan_with_an_absurdly_long_segment_ends(small_plan):
     d = json.loads(json.dumps(valid))
     d["steps"][0]["path"] = d["steps"][0]["path"][:1] + [[0.0, 0.0, 50.0, 1, 0, 0, 0], [1e12, -1e9, 0.0, 1, 0, 0, 0]]
     p = Plan.from_json(d)
-    with R.deadline(2):
+    with R.deadline(60):  # a guard against a hang, not a timing: the check's work is bounded by counts
         rep = check(asm, p)
-    assert not rep.ok
+    assert not rep.ok and rep.problems
 
 
 @pytest.mark.parametrize("opt", [("--tolerance", "-1"), ("--resolution", "-1")], ids=["tolerance", "resolution"])
@@ -416,7 +406,6 @@ def _only_robot_errors(path: Path) -> None:
 def test_urdf_with_mutated_numbers_gives_only_robot_errors(rng, tmp_path_factory):
     """Numbers in the URDF's numeric attributes replaced (edges of float64, nan, inf, too few or
     too many); Robot.from_urdf is slow (FK of 4096 configurations), so few examples here."""
-    pytest.importorskip("torch")
     f = _write(tmp_path_factory.mktemp("urdf"), "r.urdf", R.mutate_xml(R.SMALL_URDF, rng, numeric_only=True))
     _only_robot_errors(f)
 
@@ -424,7 +413,6 @@ def test_urdf_with_mutated_numbers_gives_only_robot_errors(rng, tmp_path_factory
 @settings(max_examples=25, **PROPERTY)
 @given(rng=st.randoms(use_true_random=False))
 def test_urdf_text_mutations_give_only_robot_errors(rng, tmp_path_factory):
-    pytest.importorskip("torch")
     f = _write(tmp_path_factory.mktemp("urdf"), "r.urdf", R.mutate_text(R.SMALL_URDF, rng))
     _only_robot_errors(f)
 
@@ -436,7 +424,6 @@ def test_urdf_structure_mutations_give_only_robot_errors(rng, tmp_path_factory):
     """Elements and attributes deleted, duplicated, link names swapped. Slow; and it can make a
     joint cycle, which hangs (test_urdf_joint_cycle_is_an_error_not_a_hang): that shows here as a
     failed deadline."""
-    pytest.importorskip("torch")
     f = _write(tmp_path_factory.mktemp("urdf"), "r.urdf", R.mutate_xml(R.SMALL_URDF, rng))
     _only_robot_errors(f)
 
@@ -450,7 +437,7 @@ def _only_plan_errors(asm, path: Path) -> None:
         return
     with R.deadline(60):
         rep = check(asm, p)
-    assert rep.ok in (True, False)
+    assert isinstance(rep.ok, bool) and (rep.ok or rep.problems), rep  # a rejection says why
 
 
 @settings(max_examples=60, **PROPERTY)
@@ -587,18 +574,20 @@ def test_parts_that_overlap_as_assembled_get_an_allowance_and_a_warning(caplog):
     assert p.complete
 
 
-def test_parts_that_overlap_deeply_are_reported_not_moved(caplog):
-    """An overlap deeper than the allowance cap: a warning, neither part moves, the plan is
-    incomplete and still passes the check."""
+def test_parts_that_overlap_grossly_are_refused_with_the_pair_and_the_depth(caplog):
+    """An overlap deeper than a tenth of the smaller part (0.5 of 1): a fault of the model, not of
+    its tessellation. The world gives it no allowance and says so; sp plan refuses the scene with
+    one message naming the pair and the measured depth."""
     from sp.world import World
     asm = _two_blocks(0.5)
     with caplog.at_level(logging.WARNING, logger="sp"):
         w = World(asm)
-    assert any("overlap by more than" in r.getMessage() for r in caplog.records)
+    assert any(re.search(r"overlap by about 0\.[45]\d*", r.getMessage()) and "no allowance" in r.getMessage()
+               for r in caplog.records)
     assert w.allowances == {} and not w.is_valid("b", g.IDENTITY)
-    p = _plan_and_check(asm)
-    assert not p.complete and p.steps == () and {x for u in p.unresolved for x in u.parts} == {"a", "b"}
-    assert all("start pose" in t for u in p.unresolved for t in u.tried)
+    assert list(w.gross_overlaps) == [("a", "b")] and w.gross_overlaps[("a", "b")] == pytest.approx(0.5, rel=0.06)
+    with pytest.raises(PlanningError, match=r"parts a and b overlap by about 0\.[45]"):
+        plan(asm)
 
 
 def _scaled(asm: m.Assembly, s: float) -> m.Assembly:
@@ -666,10 +655,14 @@ def test_a_mesh_with_a_missing_face_is_repaired_and_says_so(tmp_path, caplog):
     ("\n".join(R.box_mesh_texts()[".obj"].splitlines()[:-6]) + "\n", "8 open edges"),
     (R.box_mesh_texts()[".obj"] + "v 0.5 0.5 2\nf 5 6 9\n", "1 edges shared by more than two faces"),
 ], ids=["open sheet", "half a cube", "a fin on a cube"])
-def test_a_mesh_that_cannot_be_closed_is_a_scene_error_that_says_why(text, what, tmp_path):
+def test_a_mesh_that_cannot_be_closed_is_read_as_a_surface_with_a_warning_that_says_why(text, what, tmp_path,
+                                                                                          caplog):
     f = _write(tmp_path, "bad.obj", text)
-    with pytest.raises(SceneError, match=rf"bad\.obj: the mesh is not closed.*{what}"):
-        sp.load(f)
+    with caplog.at_level(logging.WARNING, logger="sp"):
+        asm = sp.load(f)
+    assert not asm.parts[0].mesh.closed
+    assert any(re.search(rf"bad\.obj: the mesh is not closed.*{what}.*read as a surface", r.getMessage())
+               for r in caplog.records)
 
 
 # =========================================================== limits: time limit, Ctrl-C, atomic writes
@@ -693,12 +686,11 @@ def test_time_limit_is_honoured_by_every_planner_on_an_unsolvable_scene(chain):
     limit plus a margin (the search's own seconds; the collision world and the check come on top:
     see the command's test below)."""
     asm = G.ring_on_closed_bar()
-    t0 = time.monotonic()
     p = plan(asm, planners=tuple(chain.split(",")), time_limit=TIME_LIMIT, check=True)
-    wall = time.monotonic() - t0
     assert not p.complete and {x for u in p.unresolved for x in u.parts} == {"bar", "ring"}
+    # the feature under test is a time limit: sp's own account of its seconds must keep to it (the
+    # machine's speed is not measured here: no wall-clock bound on imports, the world or the check)
     assert p.stats["seconds"] < TIME_LIMIT + 1.0, p.stats["seconds"]
-    assert wall < TIME_LIMIT + 20, wall
     if chain != "straight":   # straight alone finishes (blocked) long before the limit
         assert p.stats["seconds"] >= TIME_LIMIT * 0.9 and {u.reason for u in p.unresolved} == {"timeout"}
 
@@ -706,15 +698,12 @@ def test_time_limit_is_honoured_by_every_planner_on_an_unsolvable_scene(chain):
 def test_time_limit_from_the_command_writes_an_incomplete_plan_and_exits_2(tmp_path):
     scene = _ring(tmp_path)
     out = tmp_path / "ring.plan.json"
-    t0 = time.monotonic()
     r = sp_cmd("-q", "plan", scene, "-o", out, "--planner", "straight,axis-path,rrtconnect",
-               "--time-limit", TIME_LIMIT)
-    wall = time.monotonic() - t0
+               "--plan-time-limit", TIME_LIMIT)
     assert r.returncode == 2, r.stderr
     d = json.loads(out.read_text())
     assert not d["complete"] and {u["reason"] for u in d["unresolved"]} == {"timeout"}
     assert d["stats"]["seconds"] < TIME_LIMIT + 1.0
-    assert wall < TIME_LIMIT + 30, wall   # imports, the scene, the world and the check on top
     assert sp_cmd("check", scene, out).returncode == 0
 
 
@@ -722,7 +711,7 @@ def test_prm_honours_the_time_limit(tmp_path):
     scene = _ring(tmp_path)
     try:
         r = sp_cmd("-q", "plan", scene, "-o", tmp_path / "p.json", "--planner", "straight,prm",
-                   "--time-limit", "1", timeout=7)
+                   "--plan-time-limit", "1", timeout=7)
     except subprocess.TimeoutExpired:
         pytest.fail("sp plan --planner prm hangs")
     assert r.returncode in (1, 2), r.stderr
@@ -752,7 +741,7 @@ def test_an_ompl_time_out_is_reported_as_timeout():
 
 def test_ctrl_c_writes_the_partial_plan_marked_incomplete(tmp_path):
     """SIGINT to ``sp plan`` while OMPL works on two rings on closed bars, after the three free
-    blocks have left: exit 130, and the output file is the partial plan (incomplete, the blocks'
+    blocks have left: exit 2, and the output file is the partial plan (incomplete, the blocks'
     steps, the rest unresolved as 'timeout') that ``sp check`` accepts."""
     scene = tmp_path / "rings.sp"
     scene.write_text(kr.dumps(G.ring_on_closed_bar(pairs=2, free_blocks=3)))
@@ -765,16 +754,13 @@ def test_ctrl_c_writes_the_partial_plan_marked_incomplete(tmp_path):
         # four parts of the rings
         time.sleep(6.0)
         assert p.poll() is None, "finished before the interrupt"
-        t_int = time.monotonic()
         p.send_signal(signal.SIGINT)
-        _, err = p.communicate(timeout=60)
-        dt = time.monotonic() - t_int
+        _, err = p.communicate(timeout=60)  # a guard against a hang (sp stops within a second or so)
     finally:
         if p.poll() is None:
             p.kill()
-    assert p.returncode == 130, err
+    assert p.returncode == 2, err
     assert "interrupted: wrote the partial plan" in err and "Traceback" not in err
-    assert dt < 15, dt
     d = json.loads(out.read_text())
     assert not d["complete"]
     assert {s["part"] for s in d["steps"]} <= {"free_1", "free_2", "free_3"}

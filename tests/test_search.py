@@ -15,6 +15,7 @@ import sp
 from sp import heuristics as h
 from sp import generators as G
 from sp import geometry as g
+from sp import model as m
 from sp.errors import PlanningError
 from sp.search import plan
 from sp.world import World
@@ -182,31 +183,100 @@ def test_bad_options_are_planning_errors():
         plan(blocks(), frobnicate=True)
 
 
-def test_an_unsolvable_pair_is_reported_with_its_parts():
+def test_an_unsolvable_pair_is_reported_not_found_with_its_blockers():
+    """A ring on a bar with caps: no straight move frees either, and nothing proves that no
+    motion does (the ring rattles on the bar), so each is "not-found", not "inseparable"."""
     asm = G.ring_on_closed_bar(free_blocks=2)
-    p = plan(asm)
+    p = plan(asm, planners=("straight",))
     assert not p.complete
     assert removal_order(p) == ["free_1", "free_2"]
-    assert len(p.unresolved) == 1
-    u = p.unresolved[0]
-    assert set(u.parts) == {"bar", "ring"} and u.reason == "inseparable"
-    assert u.tried
+    got = {u.parts: u for u in p.unresolved}
+    assert set(got) == {("bar",), ("ring",)}
+    assert got[("bar",)].blocked_by == ("ring",) and got[("ring",)].blocked_by == ("bar",)
+    for u in p.unresolved:
+        assert u.reason == "not-found" and u.tried and u.planners == ("straight",)
+        assert u.checks > 0 and u.seconds >= 0
+    d = p.to_json()["unresolved"][0]
+    assert d["reason"] == "not-found" and d["planners"] == ["straight"] and d["checks"] > 0
     assert sp.check(asm, p).ok
+
+
+def _caged(gap: float = 0.0):
+    """A cube in a closed box whose cavity is the cube grown by ``gap`` on every side."""
+    outer = m.Difference(G.box((0, 0, 0), (4, 4, 4)), G.box((1 - gap,) * 3, (3 + gap,) * 3))
+    return m.Assembly((m.Part("box", solid=outer), m.Part("cube", solid=G.box((1, 1, 1), (3, 3, 3)))))
+
+
+def test_inseparable_only_where_every_small_motion_collides():
+    tight = plan(_caged(), planners=("straight",))
+    assert [(set(u.parts), u.reason) for u in tight.unresolved] == [({"box", "cube"}, "inseparable")]
+    assert sp.check(_caged(), tight).ok
+    # with room to rattle, the same cage proves nothing: not found
+    loose = plan(_caged(0.2), planners=("straight",))
+    assert {u.reason for u in loose.unresolved} == {"not-found"}
 
 
 def test_a_pair_that_can_leave_together_is_moved_as_one_body():
     asm = G.ring_on_closed_bar(pairs=2)
-    p = plan(asm)
+    p = plan(asm, planners=("straight",))
     assert not p.complete
     groups = [s for s in p.steps if not isinstance(s.part, str)]
     assert len(groups) == 1 and set(groups[0].part) in ({"bar_1", "ring_1"}, {"bar_2", "ring_2"})
-    # plan-format.md: parts that can only leave together are a step whose part is a list *or* an
-    # inseparable entry: the pair that left as one body is the step, the other pair is reported
-    reported = [set(u.parts) for u in p.unresolved]
-    assert reported == [{"bar_1", "ring_1", "bar_2", "ring_2"} - set(groups[0].part)]
-    assert all(u.reason == "inseparable" for u in p.unresolved)
+    # plan-format.md: parts that can only leave together are a step whose part is a list: the pair
+    # that left as one body is the step; the other pair is what is left, each part not found
+    reported = {u.parts[0] for u in p.unresolved}
+    assert reported == {"bar_1", "ring_1", "bar_2", "ring_2"} - set(groups[0].part)
+    assert all(u.reason == "not-found" for u in p.unresolved)
     assert sp.check(asm, p).ok
     assert [st["part"] for st in p.to_json()["steps"]] == [list(groups[0].part)]
+
+
+def test_the_default_chain_finds_the_multi_segment_removal_of_the_l_slot():
+    """Plain ``sp.plan`` (no planner named): the key in the L-shaped slot leaves by a path of
+    several poses, not a straight move, and the plan checks."""
+    asm = sp.load(SCENES / "l_slot.sp")
+    p = plan(asm)
+    assert p.complete
+    key = next(s for s in p.steps if s.part == "peg_1")
+    assert key.planner != "straight" and len(key.path) > 2
+    assert sp.check(asm, p).ok
+
+
+def test_sampling_planners_get_longer_runs_until_the_part_budget_is_spent():
+    """Iterative deepening: with nothing found, OMPL runs again on the part with twice the time,
+    within the part's budget; the answer is "not found within budget", with the planners that ran."""
+    seen = []
+    p = plan(G.ring_on_closed_bar(), planners=("straight", "axis-path", "ompl-se3"), query_time_limit=8.0,
+             first_slice=0.5, progress=lambda e: seen.append(e) if e.kind == "try" and e.planner == "ompl-se3" else None)
+    assert not p.complete
+    runs = [e.query_left for e in seen if e.part == seen[0].part]
+    assert len(runs) >= 2 and runs[:2] == [0.5, 1.0]
+    assert all(b <= 2 * a + 1e-9 for a, b in zip(runs, runs[1:]))
+    assert sum(runs) <= 8.0 + 1e-9
+    # with two parts left only the first gets the sampling planner (the same relative motion)
+    assert {e.part for e in seen} == {seen[0].part}
+    u = next(u for u in p.unresolved if u.parts == (seen[0].part,))
+    assert u.reason == "not-found" and "ompl-se3" in u.planners and "axis-path" in u.planners
+
+
+def test_a_gross_overlap_is_refused_with_the_pair_and_its_depth():
+    a = m.Part("a", solid=G.box((0, 0, 0), (2, 2, 2)))
+    b = m.Part("b", solid=G.box((1.2, 0, 0), (3.2, 2, 2)))   # 0.8 deep: 40 % of the smaller part
+    with pytest.raises(PlanningError, match=r"parts a and b overlap by about 0\.[78]\d* .*more than 0\.1"):
+        plan(m.Assembly((a, b)), planners=("straight",))
+
+
+def test_a_small_overlap_is_allowed_recorded_and_kept_not_deepened():
+    a = m.Part("a", solid=G.box((0, 0, 0), (2, 2, 2)))
+    b = m.Part("b", solid=G.box((1.96, 0, 0), (3.96, 2, 2)))   # 0.04 deep
+    asm = m.Assembly((a, b))
+    p = plan(asm, planners=("straight",), check=True)
+    assert p.complete
+    (pa, pb, depth), = p.allowances
+    assert {pa, pb} == {"a", "b"} and 0.04 <= depth < 0.06
+    assert sp.plan.Plan.loads(p.dumps()).allowances == p.allowances
+    # the move that leaves keeps the overlap (it separates along x, or slides clear along y / z)
+    assert sp.check(asm, p).ok
 
 
 def test_the_time_limit_stops_the_search_with_a_partial_plan():
@@ -365,3 +435,109 @@ def test_every_part_is_tried_along_its_own_principal_axes():
     asm = _bolts_on_many_axes(8)
     p = plan(asm)
     assert p.complete, [u.to_json() for u in p.unresolved]
+
+
+def test_several_removal_paths_on_request_are_distinct_valid_and_drawn(tmp_path):
+    """``paths=3``: a block on a plate keeps its straight exit and up to two more, each more than
+    30 degrees from the others, every one valid (the check sweeps them all); a bolt with one way out
+    keeps one. A path shortened into a neighbour is caught; the alternatives survive the JSON and
+    the reversal into an assembly, and ``sp show`` draws them."""
+    asm = blocks()
+    p = plan(asm, paths=3, reproducible=True)
+    assert p.complete
+    by = {s.part: s for s in p.steps}
+    assert len(by["topblock_1"].alternatives) == 2 and by["sbolt_1"].alternatives == ()
+    for s in p.steps:
+        exits = [s.path[-1, :3] - s.path[-2, :3]] + [a[-1, :3] - a[-2, :3] for _, a in s.alternatives]
+        exits = [e / np.linalg.norm(e) for e in exits]
+        assert all(float(np.dot(a, b)) < np.cos(np.radians(30)) for i, a in enumerate(exits)
+                   for b in exits[i + 1:])
+    assert sp.check(asm, p).ok
+    again = sp.plan.Plan.loads(p.dumps())
+    assert again.dumps() == p.dumps()
+    assert sp.check(asm, p.assembly()).ok
+    # an alternative cut short, inside the base: the check says which step and which alternative
+    from dataclasses import replace
+    k = next(i for i, s in enumerate(p.steps) if s.part == "topblock_1")
+    name, alt = p.steps[k].alternatives[0]
+    short = alt.copy()
+    short[-1, :3] = 0.05 * alt[-1, :3]
+    bad = replace(p, steps=p.steps[:k] + (replace(p.steps[k], alternatives=((name, short),)),) + p.steps[k + 1:])
+    rep = sp.check(asm, bad)
+    assert not rep.ok and any("alternative 1" in msg and "inside the boundary" in msg for msg in rep.problems)
+    from sp.cli import main
+    p.save(tmp_path / "plan.json")
+    html = tmp_path / "plan.html"
+    assert main(["-q", "show", str(SCENES / "blocks_model.sp"), "--plan", str(tmp_path / "plan.json"),
+                 "-o", str(html), "--paths"]) == 0
+    assert "alternative paths" in html.read_text()
+    with pytest.raises(PlanningError, match="paths"):
+        plan(asm, paths=0)
+
+
+def test_a_planner_that_fails_costs_its_try_not_the_plan(caplog):
+    """A planner bug (an exception where an answer is due) is logged, counts as a blocked try with
+    the error in ``tried``, and the next planner still runs."""
+    import logging
+    from planners.axis_path import AxisPathPlanner
+    from planners.straight import StraightPlanner
+
+    class Broken:
+        name, cost = "broken", 1
+
+        def plan(self, query):
+            raise OverflowError("math range error")
+
+    asm = sp.load(SCENES / "l_slot.sp")
+    with caplog.at_level(logging.WARNING, logger="sp"):
+        p = plan(asm, planner_objects=[StraightPlanner(), Broken(), AxisPathPlanner()], check=True)
+    assert p.complete and any(s.planner == "axis-path" for s in p.steps)
+    assert any("planner broken failed" in r.getMessage() for r in caplog.records)
+
+
+def _lipped_hole(tmp_path, lip: float):
+    """Meshes: a peg 2 wide in a hole of its width whose top lip is ``lip`` narrower on each side
+    (a mesh export's slight interference); the scene's default tolerance is about 1.4e-3."""
+    import manifold3d as mf
+    import trimesh
+
+    def box(lo, hi):
+        return mf.Manifold.cube(np.subtract(hi, lo).tolist()).translate(list(lo))
+
+    base = box((-4, -4, 0), (4, 4, 6)) - box((-1, -1, 1), (1, 1, 5.5)) - box((-1 + lip, -1 + lip, 5.4), (1 - lip, 1 - lip, 7))
+    peg = box((-1, -1, 1), (1, 1, 5.3))
+    for name, man in (("base", base), ("peg", peg)):
+        mesh = man.to_mesh()
+        trimesh.Trimesh(np.asarray(mesh.vert_properties)[:, :3], np.asarray(mesh.tri_verts)).export(tmp_path / f"{name}.stl")
+    return sp.load(tmp_path)
+
+
+def test_a_mesh_scene_not_found_at_the_default_tolerance_is_tried_at_coarser_ones(tmp_path):
+    asm = _lipped_hole(tmp_path, 0.004)
+    p = plan(asm, planners=("straight",), check=True)
+    tried = p.stats["tolerances_tried"]
+    assert p.complete and len(tried) >= 2 and p.tolerance == tried[-1] > tried[0]
+    assert tried == sorted(tried) and tried[1] / tried[0] == pytest.approx(8.0)
+    assert sp.check(asm, p).ok
+    # a tolerance given is held: no other is tried, and the peg is not found
+    held = plan(asm, planners=("straight",), tolerance=tried[0])
+    assert not held.complete and "tolerances_tried" not in held.stats
+
+
+def test_a_fastening_that_deadlocks_with_the_geometry_names_the_cycle():
+    """A bolt threaded into a block whose own closed cap covers the bolt's head: the block is held
+    by the bolt, and the bolt is blocked by the block. The report says so, link by link, and that
+    the block was not swept (held)."""
+    cap = G.box((-2, -2, 0), (2, 2, 4))
+    block = m.Difference(cap, m.Union(G.cylinder((0, 0, 0.5), (0, 0, 2.6), 0.4),
+                                      G.cylinder((0, 0, 3.0), (0, 0, 0.5), 0.9)))
+    bolt = G.bolt((0, 0, 3.0), (0, 0, 1), 2.5, 0.4, 0.9, 0.5)
+    asm = m.Assembly((m.Part("block", solid=block),
+                      m.Part("bolt", solid=bolt, attributes=(G.FASTENER,))))
+    p = plan(asm, planners=("straight",), check=True)
+    assert not p.complete
+    got = {u.parts[0]: u for u in p.unresolved}
+    assert got["block"].reason == "blocked"
+    assert got["block"].cycle == ("block held by bolt", "bolt blocked by block")
+    assert "straight: held by bolt" in got["block"].tried
+    assert "bolt" in got["block"].blocked_by
