@@ -84,6 +84,8 @@ def job(problem: str, seed: int, chain: str, limit: float, data: Path, tolerance
             result = plan(asm, time_limit=limit, seed=seed, check=False, tolerance=tolerance)
             out["seconds"] = time.perf_counter() - t0
             out["planners"] = [s.planner for s in result.steps]
+            out["plan_tolerance"] = result.tolerance
+            out["tolerances_tried"] = result.stats.get("tolerances_tried")
             out["per_part"] = {k: {"planner": v.get("planner"), "seconds": round(v.get("seconds", 0.0), 3)}
                                for k, v in result.stats.get("per_part", {}).items()}
         elif chain == "baseline":

@@ -252,7 +252,8 @@ def test_import_ata_writes_a_manifest_that_points_at_the_data(tmp_path):
     man = meshdir.import_ata(DATA / "general" / "11019", tmp_path)
     assert man == tmp_path / "scene.toml"
     text = man.read_text()
-    assert str(DATA / "general" / "11019" / "1.obj") in text
+    # the importer writes the data's real path (a link to the shared folder is resolved)
+    assert str((DATA / "general" / "11019" / "1.obj").resolve()) in text
     assert not list(tmp_path.glob("*.obj"))  # the meshes are not copied
     asm = load(man)
     assert asm.names == ("1", "0")  # the moving part first
