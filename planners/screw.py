@@ -60,7 +60,7 @@ from sp.errors import PlanningError
 from sp.query import RemovalQuery, RemovalResult, Status, refusal
 
 __all__ = ["ScrewPlanner", "Screw", "fit_screw", "screw_pose", "contact_points", "helix_score",
-           "refine_screw", "refine_lead", "profile_spread"]
+           "refine_screw"]
 
 
 @dataclass(frozen=True)
@@ -215,44 +215,6 @@ def fit_screw(centres, normals, areas, *, iterations: int = 6, source: str = "fi
     point_n = np.cross(wv, v0) / (nw * nw)
     axis = _canonical(axis)
     return Screw(axis, o + s * point_n, lead_n * s, source, quality)
-
-
-def profile_spread(points, axis, point, lead, bins: int = 48) -> float:
-    """How far ``points`` are from lying on one helical surface of ``lead`` about the line
-    (``axis``, ``point``): the entropy of their histogram over (radius, helical phase), where the
-    phase ``z / lead - phi`` (``z`` along the axis, ``phi`` the angle about it) is constant along
-    every helix of that lead. A tessellated thread's vertices lie on such helices, so the true lead
-    gives the sharpest histogram (the thread's profile); it needs no normals."""
-    a = g.unit(axis)
-    x = np.asarray(points, dtype=np.float64) - np.asarray(point, dtype=np.float64)
-    z = x @ a
-    u, v, _ = g.plane_frame(a)
-    px, py = x @ u, x @ v
-    rho = np.hypot(px, py)
-    phase = np.mod(z / lead - np.arctan2(py, px), 2 * math.pi)
-    span = float(np.ptp(rho)) or 1.0
-    h, _, _ = np.histogram2d(rho, phase, bins=(max(4, bins // 4), bins),
-                             range=((float(rho.min()), float(rho.min()) + span), (0.0, 2 * math.pi)))
-    p = h[h > 0] / len(rho)
-    return float(-np.sum(p * np.log(p)))
-
-
-def refine_lead(points, s: Screw, *, factor: float = 2.0, n: int = 241, rounds: int = 3) -> Screw:
-    """The lead in ``[lead / factor, lead * factor]`` (same hand) whose helices the points fit
-    best (:func:`profile_spread`), by a log-spaced grid and ``rounds`` finer grids about the best."""
-    if s.lead == 0 or len(points) < 16:
-        return s
-    sign = 1.0 if s.lead > 0 else -1.0
-    lo, hi = math.log(abs(s.lead) / factor), math.log(abs(s.lead) * factor)
-    best = abs(s.lead)
-    for _ in range(max(1, rounds)):
-        xs = np.linspace(lo, hi, n)
-        scores = [profile_spread(points, s.axis, s.point, sign * math.exp(x)) for x in xs]
-        k = int(np.argmin(scores))
-        best = math.exp(xs[k])
-        step = xs[1] - xs[0]
-        lo, hi = xs[k] - 2 * step, xs[k] + 2 * step
-    return s.with_lead(sign * best, s.source + ", lead refined")
 
 
 def helix_score(points, axis, point, lead) -> float:

@@ -21,7 +21,7 @@ from sp.errors import PlanningError, SceneError
 from sp.query import RemovalQuery, Status
 from sp.world import World
 
-from planners.screw import Screw, ScrewPlanner, contact_points, fit_screw, refine_lead, screw_pose
+from planners.screw import Screw, ScrewPlanner, contact_points, fit_screw, refine_screw, screw_pose
 
 # small, coarse models (fast collision checks): 2 to 3 turns engaged
 SMALL = dict(length=1.5, nut_height=0.9, segments=12, per_turn=16, clearance=0.06)
@@ -140,15 +140,18 @@ def test_fit_screw_says_none_for_a_prism():
 
 
 @pytest.mark.parametrize("pitch,hand", [(0.5, "right"), (0.6, "right"), (0.8, "left")])
-def test_refine_lead_finds_the_modelled_pitch(pitch, hand):
+def test_refine_screw_finds_the_modelled_axis_and_pitch(pitch, hand):
+    """From an axis tilted and shifted by 0.01 and a lead 10 % short, the refinement the planner
+    uses recovers the thread's pitch, hand and axis."""
     spec = T.ThreadSpec(pitch=pitch, hand=hand)
     bolt = T.bolt_and_nut(spec).parts[0]
     v = np.asarray(bolt.mesh.vertices)
     thread = v[(v[:, 2] > 0.1) & (v[:, 2] < spec.nut_height - 0.1)]
-    rough = Screw(np.array([0.0, 0.0, 1.0]), np.zeros(3), 0.7 * spec.lead)
-    s = refine_lead(thread, rough)
+    rough = Screw(g.unit([0.01, 0.0, 1.0]), np.array([0.01, 0.0, 0.0]), 0.9 * spec.lead)
+    s = refine_screw(rough, thread, float(np.ptp(thread, axis=0).max()))
     assert s.pitch == pytest.approx(pitch, rel=0.01)
     assert s.hand == hand
+    assert abs(float(s.axis[2])) > 1 - 1e-5
 
 
 def test_screw_pose_is_a_helix_about_an_offset_axis():
@@ -178,9 +181,12 @@ def test_planner_on_a_free_part_is_honest_within_its_time():
     w.remove("bolt")
     r = ScrewPlanner(max_seconds=5.0, scan=False).plan(
         RemovalQuery("nut", w, (np.array([0.0, 0.0, 1.0]),), time_limit=5.0))
-    assert r.status in (Status.FOUND, Status.BLOCKED, Status.TIMEOUT)
+    # nothing holds the nut: its start is valid, and a screw, if it finds one, leaves the boundary
+    # along a path the world accepts
+    assert r.status is not Status.INVALID_START
     if r.found:
         assert w.outside_boundary("nut", r.path[-1])
+        assert all(w.check_motion("nut", a, b).valid for a, b in zip(r.path[:-1], r.path[1:]))
 
 
 def _short(**kw):
