@@ -502,7 +502,7 @@ def _distinct(dirs):
 
 def _mesh_of(world, name):
     """The nominal mesh of a part (cached on the world)."""
-    cache = world.__dict__.setdefault("_follow_meshes", {})
+    cache = world.cache.setdefault("follow.meshes", {})
     if name not in cache:
         from sp.mesh import part_mesh
         cache[name] = part_mesh(world.assembly.part(name))

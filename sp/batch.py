@@ -534,10 +534,8 @@ def plan_scene(job: Job) -> SceneResult:
             asm = load(path, units=o.units)
             robot = None
             if o.robot:
-                from types import SimpleNamespace
-                from .reach import reach_checker_from_args
-                robot = reach_checker_from_args(asm, SimpleNamespace(
-                    robot=o.robot, robot_base=o.robot_base, tool=o.tool, units=o.units))
+                from .reach import ReachOptions, reach_checker
+                robot = reach_checker(asm, ReachOptions(o.robot, base=o.robot_base, tool=o.tool, seed=o.seed))
             limit = {} if o.time_limit is None else {"time_limit": o.time_limit}
             p = make_plan(asm, operation=o.operation, planners=o.planners, **limit,
                           tolerance=o.tolerance, seed=o.seed, robot=robot, scene=job.scene, check=True)
@@ -837,7 +835,7 @@ def write_summary(out_dir, results: Sequence[SceneResult], *, options: PlanOptio
                   workers: int, seconds: float, finished: bool) -> None:
     """``summary.json`` and ``summary.csv`` in ``out_dir``, each written atomically."""
     from . import __version__
-    from .formats import _atomic_write
+    from .io import atomic_write
     out = Path(out_dir)
     rows = [r.row() for r in results]
     counts = {"scenes": len(results), "resumed": sum(r.resumed for r in results)}
@@ -846,7 +844,7 @@ def write_summary(out_dir, results: Sequence[SceneResult], *, options: PlanOptio
     doc = {"format": SUMMARY_FORMAT, "version": SUMMARY_VERSION, "sp": __version__,
            "options": options.to_json(), "backend": backend, "workers": workers,
            "seconds": round(seconds, 3), "finished": finished, "counts": counts, "scenes": rows}
-    _atomic_write(out / "summary.json", (json.dumps(doc, indent=1) + "\n").encode())
+    atomic_write(out / "summary.json", (json.dumps(doc, indent=1) + "\n").encode())
     buf = io.StringIO()
     w = csv.DictWriter(buf, fieldnames=SUMMARY_COLUMNS, lineterminator="\n", extrasaction="ignore")
     w.writeheader()
@@ -855,7 +853,7 @@ def write_summary(out_dir, results: Sequence[SceneResult], *, options: PlanOptio
                     "cpu_seconds": "" if r["cpu_seconds"] is None else r["cpu_seconds"],
                     "plan": r["plan"] or "", "complete": str(r["complete"]).lower(),
                     "resumed": str(r["resumed"]).lower()})
-    _atomic_write(out / "summary.csv", buf.getvalue().encode())
+    atomic_write(out / "summary.csv", buf.getvalue().encode())
 
 
 def default_kill_after(time_limit: float | None) -> float:
@@ -958,10 +956,10 @@ def run_batch(scenes: Sequence[Scene], out_dir, options: PlanOptions = PlanOptio
 
 def _store(plans: Path, r: SceneResult) -> None:
     """Write the result's plan atomically, or remove a stale plan of a scene that now has none."""
-    from .formats import _atomic_write
+    from .io import atomic_write
     path = plans / f"{r.name}.plan.json"
     if r.plan_json is not None:
-        _atomic_write(path, r.plan_json.encode())
+        atomic_write(path, r.plan_json.encode())
     elif r.status is not Status.PENDING:
         try:
             path.unlink()
@@ -989,7 +987,7 @@ _ADDRESS = re.compile(r"^(auto|local|(ray|rays)://\S+|[\w.\-\[\]:]+:\d+)$")
 
 
 def add_arguments(parser) -> None:
-    from .cli import _robot_arguments
+    from .cli import robot_arguments
     parser.epilog = EXAMPLES
 
     def error(message: str):  # bad arguments exit 1 (2 means "some plans are not complete")
@@ -1023,7 +1021,7 @@ def add_arguments(parser) -> None:
                         "with a valid plan in RESULTS_DIR")
     parser.add_argument("--redo-incomplete", action="store_true",
                         help="plan again the scenes whose earlier plan is incomplete")
-    _robot_arguments(parser)
+    robot_arguments(parser)
 
 
 def options_from_args(args) -> PlanOptions:

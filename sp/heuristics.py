@@ -627,7 +627,7 @@ def visibility_rays(world, direction, present=None, samples: int = 64) -> list[V
     F = _frame(d)
     names = [n for n in world.names if present is None or n in present]
     asm = world.assembly
-    verts = {n: world._vert[world.index[n]] @ F.T for n in names}
+    verts = {n: world.vertices(n) @ F.T for n in names}
     rect = {n: (v[:, 0].min(), v[:, 0].max(), v[:, 1].min(), v[:, 1].max()) for n, v in verts.items()}
     front = {n: float(v[:, 2].max()) for n, v in verts.items()}
     if not names:

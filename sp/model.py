@@ -22,7 +22,7 @@ __all__ = [
     "Line", "Polygon", "Circle", "Conic", "Composite", "Curve",
     "LexSolid", "RevSolid", "Block", "Wedge", "Cylinder", "ConeFrustum", "Sphere", "Torus", "Ellipsoid",
     "Primitive", "Union", "Intersection", "Difference", "Boolean", "Node",
-    "Attribute", "MeshData", "Part", "Assembly", "walk", "primitives", "UNITS", "UNIT_METRES",
+    "Attribute", "MeshData", "Part", "Assembly", "walk", "primitives", "UNITS", "UNIT_METRES", "plain_name",
 ]
 
 #: Length units a scene may declare, and their size in metres.
@@ -560,3 +560,21 @@ class Assembly(_Value):
 
     def __iter__(self):
         return iter(self.parts)
+
+
+def plain_name(name: str | None) -> str | None:
+    """``name`` as a plain ``.sp`` name (no quotes needed) (a lowercase letter, then letters, digits and ``_``), or None."""
+    if not name:
+        return None
+    out = []
+    for ch in name.strip().lower():
+        if ("a" <= ch <= "z") or ("0" <= ch <= "9") or ch == "_":
+            out.append(ch)
+        elif out and out[-1] != "_":
+            out.append("_")
+    s = "".join(out).strip("_")
+    if not s:
+        return None
+    if not ("a" <= s[0] <= "z"):
+        s = "p_" + s
+    return s

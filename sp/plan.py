@@ -184,8 +184,8 @@ class Plan:
 
     def save(self, path) -> None:
         """Write the plan's JSON atomically (a temporary file, then a rename)."""
-        from .formats import _atomic_write
-        _atomic_write(Path(path), self.dumps().encode())
+        from .io import atomic_write
+        atomic_write(Path(path), self.dumps().encode())
 
     @staticmethod
     def loads(text: str, path: str = "<string>") -> "Plan":

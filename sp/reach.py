@@ -124,7 +124,7 @@ __all__ = [
     "Robot", "LinkShape", "Tool", "GripperSpec", "SocketSpec", "SuctionSpec", "Grasp", "default_tools",
     "PartGeometry", "part_geometry", "grasp_candidates", "BasePlacement", "base_pose", "parse_pose",
     "IKSettings", "IKResult", "PathIK", "solve_ik", "solve_path_ik", "flange_targets", "random_configurations",
-    "ArmCollider", "ReachChecker", "ReachResult", "reach_checker_from_args", "check_step_robot",
+    "ArmCollider", "ReachChecker", "ReachResult", "ReachOptions", "reach_checker", "check_step_robot",
     "verify_robot_step", "POS_TOL", "ROT_TOL", "ROBOT_DIRS", "TOOL_DIRS",
 ]
 
@@ -1371,15 +1371,8 @@ class ArmCollider:
 
     def _collide(self, obj, T: np.ndarray, lo, hi, world, candidates) -> list[int]:
         fcl = self._fcl
-        sel = candidates[np.all(world._lo[candidates] <= hi, axis=1) & np.all(world._hi[candidates] >= lo, axis=1)]
-        out = []
-        if len(sel) == 0:
-            return out
         obj.setTransform(fcl.Transform(T[:3, :3], T[:3, 3]))
-        for j in sel:
-            if fcl.collide(obj, world._static[j], self._req, fcl.CollisionResult()):
-                out.append(int(j))
-        return out
+        return world.object_hits(obj, lo, hi, candidates)
 
     def hits(self, world, T_model_frames: np.ndarray, T_model_tcp: np.ndarray, tool: Tool, opening: float,
              moving: tuple[int, ...], moving_pose) -> tuple[set[int], set[int]]:
@@ -1407,11 +1400,8 @@ class ArmCollider:
             mp = np.asarray(moving_pose, dtype=np.float64)
             tf = fcl.Transform(g.unit(mp[3:7]), mp[:3])
             for i in moving:
-                corners = np.array([[x, y, z] for x in (world._lo[i][0], world._hi[i][0])
-                                    for y in (world._lo[i][1], world._hi[i][1])
-                                    for z in (world._lo[i][2], world._hi[i][2])])
-                box = g.Box.of_points(g.transform_points(mp, corners))
-                mv.append((i, box.lo, box.hi, tf))
+                mlo, mhi = world.moving_box(world.names[i], mp)
+                mv.append((i, mlo, mhi, tf))
         T_all = T_model_frames[self.robot.shape_frames] @ self.T_link_shape           # (S, 4, 4)
         ext = np.einsum("sij,sj->si", np.abs(T_all[:, :3, :3]), self.link_half)
         los, his = T_all[:, :3, 3] - ext, T_all[:, :3, 3] + ext
@@ -1423,8 +1413,7 @@ class ArmCollider:
                 if np.any(hi < mlo) or np.any(lo > mhi):
                     continue
                 obj.setTransform(fcl.Transform(T[:3, :3], T[:3, 3]))
-                world._moving[i].setTransform(tf)
-                if fcl.collide(obj, world._moving[i], self._req, fcl.CollisionResult()):
+                if world.object_hits_part(obj, world.names[i], mp):
                     arm.add(int(i))
         return arm, tl
 
@@ -1924,15 +1913,29 @@ def _require_units(assembly: Assembly) -> float:
     return UNIT_METRES[assembly.units]
 
 
-def reach_checker_from_args(assembly: Assembly, args) -> ReachChecker:
-    """The :class:`ReachChecker` of ``sp plan --robot NAME_OR_URDF [--robot-base POSE] [--tool NAME]``
-    (``--robot-base`` in model units; ``--seed`` seeds the IK restarts)."""
+@dataclass(frozen=True)
+class ReachOptions:
+    """How to build the robot check of a plan (``sp plan --robot NAME_OR_URDF [--robot-base POSE]
+    [--tool NAME]``); the CLI builds one from its arguments, the API takes it as it is."""
+
+    robot: str
+    """A built-in robot's name (``ur5e``) or a URDF file."""
+    base: str | None = None
+    """The robot's base pose in the model frame, ``'x,y,z'`` or ``'x,y,z,qw,qx,qy,qz'`` (model
+    units); None: placed beside the assembly."""
+    tool: str | None = None
+    """A built-in tool's name or a tool file; None: the default gripper."""
+    seed: int = 0
+    """Seeds the IK restarts."""
+
+
+def reach_checker(assembly: Assembly, options: ReachOptions) -> ReachChecker:
+    """The :class:`ReachChecker` that ``options`` describe, for ``assembly`` (which needs units)."""
     _require_units(assembly)
-    robot = Robot.load(args.robot)
-    base = parse_pose(args.robot_base) if getattr(args, "robot_base", None) else None
-    tool = Tool.load(args.tool) if getattr(args, "tool", None) else None
-    seed = int(getattr(args, "seed", 0) or 0)
-    return ReachChecker(assembly, robot, tool=tool, base=base, ik=IKSettings(seed=seed))
+    robot = Robot.load(options.robot)
+    base = parse_pose(options.base) if options.base else None
+    tool = Tool.load(options.tool) if options.tool else None
+    return ReachChecker(assembly, robot, tool=tool, base=base, ik=IKSettings(seed=int(options.seed or 0)))
 
 
 def check_step_robot(assembly: Assembly, plan, step, world) -> list[str]:

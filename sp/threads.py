@@ -214,7 +214,7 @@ def write_scene(assembly: m.Assembly, folder, *, notes: str | None = None) -> Pa
     """Write a mesh assembly as a scene folder: ``meshes/<part>.ply`` (binary, double precision)
     and ``scene.toml``; returns the manifest's path."""
     import trimesh
-    from .formats import _atomic_write
+    from .io import atomic_write
     from .formats.meshdir import write_manifest
     folder = Path(folder)
     (folder / "meshes").mkdir(parents=True, exist_ok=True)
@@ -224,7 +224,7 @@ def write_scene(assembly: m.Assembly, folder, *, notes: str | None = None) -> Pa
             raise SceneError(f"part {p.name!r} is not a mesh part", path=str(folder))
         tm = trimesh.Trimesh(np.asarray(p.mesh.vertices), np.asarray(p.mesh.faces), process=False)
         data = tm.export(file_type="ply", encoding="binary")
-        _atomic_write(folder / "meshes" / f"{p.name}.ply", data)
+        atomic_write(folder / "meshes" / f"{p.name}.ply", data)
         e = {"name": p.name, "mesh": f"meshes/{p.name}.ply"}
         if p.attributes:
             e["attributes"] = [str(a) for a in p.attributes]

@@ -831,7 +831,7 @@ _GO_TO_STEP = """
 
 def save_html(fig, path) -> Path:
     """Write a plotly figure as one self-contained HTML page (plotly.js embedded: works offline)."""
-    from .formats import _atomic_write
+    from .io import atomic_write
     path = Path(path)
     title = fig.layout.title.text if fig.layout.title and fig.layout.title.text else "sp"
     html = fig.to_html(include_plotlyjs=True, full_html=True, div_id="sp-viz", auto_play=False,
@@ -839,7 +839,7 @@ def save_html(fig, path) -> Path:
                        default_height="96vh")
     import html as _html
     html = html.replace("<head>", f"<head><title>{_html.escape(title)}</title>", 1)
-    _atomic_write(path, html.encode("utf-8"))
+    atomic_write(path, html.encode("utf-8"))
     log.info("wrote %s", path)
     return path
 
@@ -1221,10 +1221,10 @@ def still(assembly, plan=None, *, step: int | None = None, at: float = 0.5, size
 
 def save_png(fig, path) -> Path:
     """Write a matplotlib figure (from :func:`still`) as a PNG."""
-    from .formats import _atomic_write
+    from .io import atomic_write
     buf = io.BytesIO()
     fig.savefig(buf, format="png", dpi=fig.dpi, facecolor=fig.get_facecolor())
-    _atomic_write(Path(path), buf.getvalue())
+    atomic_write(Path(path), buf.getvalue())
     log.info("wrote %s", path)
     return Path(path)
 
@@ -1239,8 +1239,8 @@ class Gif:
     durations_ms: tuple[int, ...] = field(repr=False, default=())
 
     def save(self, path) -> Path:
-        from .formats import _atomic_write
-        _atomic_write(Path(path), self.data)
+        from .io import atomic_write
+        atomic_write(Path(path), self.data)
         log.info("wrote %s (%d frames)", path, self.frames)
         return Path(path)
 

@@ -338,6 +338,55 @@ class World:
     def reset_counters(self) -> None:
         self.counters = Counters()
 
+    # ------------------------------------------------------------------ public views
+    # What other modules (heuristics, the robot check, planners) may read of the world. Nothing
+    # outside this module touches an underscore attribute.
+
+    def vertices(self, name: str) -> np.ndarray:
+        """The vertices of the part's collision mesh (eroded, as assembled), read-only."""
+        v = self._vert[self.index[name]].view()
+        v.flags.writeable = False
+        return v
+
+    @property
+    def boxes(self) -> tuple[np.ndarray, np.ndarray]:
+        """``(lo, hi)``, each ``(n, 3)``: the box of every part's collision mesh as assembled, in
+        the order of :attr:`names` (read-only)."""
+        lo, hi = self._lo.view(), self._hi.view()
+        lo.flags.writeable = hi.flags.writeable = False
+        return lo, hi
+
+    def moving_box(self, name: str, pose) -> tuple[np.ndarray, np.ndarray]:
+        """``(lo, hi)`` of the box of the part's collision-mesh box moved to ``pose``."""
+        return self._moving_box(self.index[name], pose)
+
+    def object_hits(self, obj, lo, hi, candidates) -> list[int]:
+        """The indices among ``candidates`` (part indices) whose collision mesh, as assembled,
+        collides with the FCL collision object ``obj`` (its transform already set); ``lo``, ``hi``:
+        the box of ``obj``, for the broadphase. Used for shapes that are not parts (a robot's links,
+        its tool)."""
+        candidates = np.asarray(candidates, dtype=np.int64)
+        sel = candidates[np.all(self._lo[candidates] <= hi, axis=1) & np.all(self._hi[candidates] >= lo, axis=1)]
+        fcl = self._fcl
+        return [int(j) for j in sel if fcl.collide(obj, self._static[j], self._req, fcl.CollisionResult())]
+
+    def object_hits_part(self, obj, name: str, pose) -> bool:
+        """Whether the FCL object ``obj`` (its transform set) collides with the part ``name`` moved
+        to ``pose``."""
+        i = self.index[name]
+        self._place(i, pose)
+        return bool(self._fcl.collide(obj, self._moving[i], self._req, self._fcl.CollisionResult()))
+
+    @property
+    def cache(self) -> dict:
+        """A dictionary that lives as long as the world, for what planners and heuristics derive
+        from its geometry (nominal meshes, fitted axes). Key it by the module's name, e.g.
+        ``world.cache.setdefault("follow.meshes", {})``."""
+        c = self.__dict__.get("_cache")
+        if c is None:
+            c = self._cache = {}
+        return c
+
     # ------------------------------------------------------------------ geometry queries
 
     def part_box(self, name: str, pose=None) -> g.Box:

@@ -10,7 +10,6 @@ from __future__ import annotations
 
 import json
 import math
-from argparse import Namespace
 from dataclasses import replace
 from functools import lru_cache
 
@@ -329,15 +328,15 @@ def test_a_unitless_scene_is_refused_with_how_to_give_units(tmp_path):
     (tmp_path / "nounits.sp").write_text(text)
     asm = load(tmp_path / "nounits.sp")
     assert asm.units is None
-    args = Namespace(robot="ur5e", robot_base=None, tool=None, units=None, seed=0)
+    opts = reach.ReachOptions("ur5e")
     with pytest.raises(RobotError) as e:
-        reach.reach_checker_from_args(asm, args)
+        reach.reach_checker(asm, opts)
     assert "units(mm)." in str(e.value) and "--units" in str(e.value)
     from sp.cli import main
     assert main(["plan", str(tmp_path / "nounits.sp"), "--robot", "ur5e", "-o", str(tmp_path / "p.json")]) == 1
     # --units gives them
     asm = load(tmp_path / "nounits.sp", units="inch")
-    assert reach.reach_checker_from_args(asm, args).scale == 0.0254
+    assert reach.reach_checker(asm, opts).scale == 0.0254
 
 
 def test_robot_base_option():

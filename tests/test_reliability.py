@@ -922,10 +922,10 @@ def test_a_plan_written_to_a_pipe_or_device_is_written_in_place(tmp_path):
 _KILL_WRITER = r"""
 import sys, time
 from pathlib import Path
-from sp.formats import _atomic_write
+from sp.io import atomic_write
 out, n = Path(sys.argv[1]), int(sys.argv[2])
 for k in range(n):
-    _atomic_write(out, (f'{k:08d}\n' * 200_000).encode())   # 1.8 MB, each write one complete version
+    atomic_write(out, (f'{k:08d}\n' * 200_000).encode())   # 1.8 MB, each write one complete version
 """
 
 

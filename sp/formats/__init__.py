@@ -12,6 +12,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from ..errors import SceneError
+from ..io import atomic_write
 from ..model import Assembly
 
 __all__ = ["load", "save", "SUFFIXES"]
@@ -68,10 +69,10 @@ def save(assembly: Assembly, path) -> None:
     if suf == ".sp":
         from . import kr
         text = kr.dumps(assembly)
-        _atomic_write(p, text.encode())
+        atomic_write(p, text.encode())
     elif suf in (".igs", ".iges"):
         from . import iges
-        _atomic_write(p, iges.dumps(assembly).encode("ascii"))
+        atomic_write(p, iges.dumps(assembly).encode("ascii"))
     elif suf in (".step", ".stp"):
         from . import occ
         occ.write_step(assembly, p)
@@ -79,41 +80,6 @@ def save(assembly: Assembly, path) -> None:
         from ..mesh import assembly_trimesh
         scene = assembly_trimesh(assembly)
         data = scene.export(file_type=suf.lstrip("."))
-        _atomic_write(p, data if isinstance(data, bytes) else data.encode())
+        atomic_write(p, data if isinstance(data, bytes) else data.encode())
     else:
         raise SceneError(f"cannot write {suf!r}; use .sp, .igs, .step, .stl, .obj, .ply or .glb", path=str(path))
-
-
-def _atomic_write(path: Path, data: bytes) -> None:
-    """Write ``data`` to ``path`` through a temporary file and a rename, so that a reader never
-    sees half a file. A path that is not a regular file (``/dev/null``, ``/dev/stdout``, a named
-    pipe) is written in place: a rename would replace the device or pipe with a plain file (as
-    root, ``-o /dev/null`` used to turn /dev/null into a regular file for the whole machine)."""
-    import os
-    import stat
-    import tempfile
-    try:
-        mode = os.stat(path).st_mode
-    except OSError:
-        mode = None
-    if mode is not None and not stat.S_ISREG(mode) and not stat.S_ISDIR(mode):
-        with open(path, "wb") as f:
-            f.write(data)
-        return
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "wb") as f:
-            f.write(data)
-            f.flush()
-            os.fsync(f.fileno())
-        umask = os.umask(0)
-        os.umask(umask)
-        os.chmod(tmp, 0o666 & ~umask)  # mkstemp makes 0600; give the usual mode of a new file
-        os.replace(tmp, path)
-    except BaseException:
-        try:
-            os.unlink(tmp)
-        except OSError:
-            pass
-        raise

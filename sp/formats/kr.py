@@ -1251,8 +1251,8 @@ def _unique_nodes(roots):
 
 def write(assembly: m.Assembly, path) -> None:
     """Write an assembly as ``.sp`` (atomically: a temporary file, then a rename)."""
-    from . import _atomic_write
-    _atomic_write(Path(path), dumps(assembly).encode())
+    from ..io import atomic_write
+    atomic_write(Path(path), dumps(assembly).encode())
 
 
 def _attr(a: m.Attribute) -> str:

@@ -528,7 +528,7 @@ def _attribute(a, path: Path, name: str) -> m.Attribute:
 def write_manifest(path, parts: list[dict], *, units: str | None = None, notes: str | None = None) -> Path:
     """Write a ``scene.toml`` manifest. Each entry of ``parts`` holds the keys of a manifest part
     (``mesh`` is written as given: relative to the manifest or absolute)."""
-    from . import _atomic_write
+    from ..io import atomic_write
     path = Path(path)
     lines = []
     if notes:
@@ -554,7 +554,7 @@ def write_manifest(path, parts: list[dict], *, units: str | None = None, notes: 
                 lines.append(f"{k} = [{', '.join(json.dumps(str(x)) for x in v)}]")
             else:
                 lines.append(f"{k} = [{', '.join(repr(float(x)) for x in v)}]")
-    _atomic_write(path, ("\n".join(lines) + "\n").encode())
+    atomic_write(path, ("\n".join(lines) + "\n").encode())
     return path
 
 

@@ -118,11 +118,6 @@ def _name(label) -> str | None:
     return None
 
 
-def _atom(name: str | None) -> str | None:
-    from .iges.translate import _atom as atom
-    return atom(name)
-
-
 def _trsf_matrix(trsf) -> np.ndarray:
     M = np.eye(4)
     for i in range(3):
@@ -562,7 +557,7 @@ def _read_step(path, *, mesh_accuracy: float | None = None) -> m.Assembly:
     skipped = []
     for lf in leaves:
         raw = (lf["name"] or "").strip()
-        base = raw if raw and raw.isprintable() else (_atom(raw) or "part")
+        base = raw if raw and raw.isprintable() else (m.plain_name(raw) or "part")
         if uses[lf["key"]] > 1:
             seen[lf["key"]] = seen.get(lf["key"], 0) + 1
             cand = f"{base}_{seen[lf['key']]}"
@@ -588,7 +583,7 @@ def _read_step(path, *, mesh_accuracy: float | None = None) -> m.Assembly:
             log.info("%s: '%s': %s", where, nm, note)
         attrs = []
         if lf["group"]:
-            g = _atom(lf["group"])
+            g = m.plain_name(lf["group"])
             if g:
                 attrs.append(m.Attribute("group", (g,)))
         if lf["color"] is not None:

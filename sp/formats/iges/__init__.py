@@ -205,8 +205,8 @@ def _surface_parts(data, path, units, mesh_accuracy) -> list[m.Part]:
     """The closed solids OpenCASCADE sews of a file's surfaces (the file, or the text in a
     temporary file when it came as a string)."""
     from .. import occ
-    from .translate import _atom
-    name = _atom(Path(str(path)).stem) or "surfaces"
+    from ...model import plain_name
+    name = plain_name(Path(str(path)).stem) or "surfaces"
     p = Path(path)
     if p.is_file():
         return occ.iges_surface_parts(p, name=name, units=units, mesh_accuracy=mesh_accuracy)

@@ -296,24 +296,6 @@ def _unitish(v) -> np.ndarray:
     return v / n
 
 
-def _atom(name: str | None) -> str | None:
-    """``name`` as a ``.sp`` name (a lowercase letter, then letters, digits and ``_``), or None."""
-    if not name:
-        return None
-    out = []
-    for ch in name.strip().lower():
-        if ("a" <= ch <= "z") or ("0" <= ch <= "9") or ch == "_":
-            out.append(ch)
-        elif out and out[-1] != "_":
-            out.append("_")
-    s = "".join(out).strip("_")
-    if not s:
-        return None
-    if not ("a" <= s[0] <= "z"):
-        s = "p_" + s
-    return s
-
-
 class _Params:
     """Typed access to one entity's parameters, with errors that name the DE and the P line."""
 
@@ -545,7 +527,7 @@ class _Translator:
         if e.form == 15:
             return p.string(2), None
         if e.form == 27:
-            nm = _atom(p.string(2))
+            nm = m.plain_name(p.string(2))
             n = p.int(3, "number of type/value pairs")
             if nm is None or n < 0 or 4 + 2 * n > len(p):
                 return None, None
@@ -1344,7 +1326,7 @@ class _Translator:
         if own and own.strip() and own.isprintable():
             return own.strip()
         for c in cands:
-            a = _atom(c)
+            a = m.plain_name(c)
             if a:
                 return a
         return f"{_PART_KIND.get(e.type, 'entity')}_{de}"

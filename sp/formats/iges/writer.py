@@ -134,9 +134,9 @@ def _is_signed_permutation(R) -> bool:
 
 
 def _plain_name(name: str) -> str | None:
-    """The name the reader makes of a subfigure's name: a plain .sp name (see translate._atom)."""
-    from .translate import _atom
-    return _atom(name)
+    """The name the reader makes of a subfigure's name: a plain .sp name (see sp.model.plain_name)."""
+    from ...model import plain_name
+    return plain_name(name)
 
 
 def _ascii(name: str, what: str) -> str:
@@ -519,6 +519,6 @@ def dumps(assembly: m.Assembly, *, file_name: str = "", timestamp: str | None = 
 
 def write(assembly: m.Assembly, path, **options) -> None:
     """Write ``assembly`` to ``path`` as IGES (atomically: a temporary file, then a rename)."""
-    from .. import _atomic_write
+    from ...io import atomic_write
     text = dumps(assembly, file_name=Path(path).name, **options)
-    _atomic_write(Path(path), text.encode("ascii"))
+    atomic_write(Path(path), text.encode("ascii"))

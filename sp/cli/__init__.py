@@ -129,7 +129,7 @@ def _parser() -> argparse.ArgumentParser:
     q.add_argument("--units", help="the scene's length unit (mm, cm, m, inch) when it has none")
     q.add_argument("--reproducible", action="store_true",
                    help="leave measured times and counters out of the plan (the same inputs give the same file)")
-    _robot_arguments(q)
+    robot_arguments(q)
 
     q = check_ = add("check", "re-validate a plan independently (exit 0 when every step holds)")
     q.add_argument("scene")
@@ -165,16 +165,16 @@ def _parser() -> argparse.ArgumentParser:
 
 
 def _default_chain() -> tuple[str, ...]:
-    from .query import DEFAULT_CHAIN
+    from ..query import DEFAULT_CHAIN
     return DEFAULT_CHAIN
 
 
 def _defaults() -> tuple[float, float]:
-    from .query import DEFAULT_PLAN_TIME_LIMIT, DEFAULT_QUERY_TIME_LIMIT
+    from ..query import DEFAULT_PLAN_TIME_LIMIT, DEFAULT_QUERY_TIME_LIMIT
     return DEFAULT_QUERY_TIME_LIMIT, DEFAULT_PLAN_TIME_LIMIT
 
 
-def _robot_arguments(q) -> None:
+def robot_arguments(q) -> None:
     q.add_argument("--robot", help="check robot reach: a robot name (see scenes/robots) or a URDF file")
     q.add_argument("--robot-base", metavar="POSE", help="robot base pose 'x,y,z[,qw,qx,qy,qz]' in model "
                    "units, the same for every step (default: in front of each step's approach face); "
@@ -183,7 +183,7 @@ def _robot_arguments(q) -> None:
 
 
 def _version() -> str:
-    from . import __version__
+    from .. import __version__
     return __version__
 
 
@@ -191,17 +191,17 @@ def _version() -> str:
 
 
 def _load(path, units=None, mesh_accuracy=None):
-    from .formats import load
+    from ..formats import load
     if mesh_accuracy is None:
         return load(path, units=units)
     if not (mesh_accuracy > 0 and mesh_accuracy < 1):
-        from .errors import SpError
+        from ..errors import SpError
         raise SpError(f"--mesh-accuracy must be a relative deflection between 0 and 1, not {mesh_accuracy:g}")
     return load(path, units=units, mesh_accuracy=mesh_accuracy)
 
 
 def cmd_info(args, ui: UI) -> int:
-    from .info import scene_info
+    from ..info import scene_info
     asm = _load(args.scene, args.units, args.mesh_accuracy)
     info = scene_info(asm, tolerance=args.tolerance)
     if args.json:
@@ -250,8 +250,8 @@ def _v(x) -> str:
 
 
 def cmd_plan(args, ui: UI) -> int:
-    from .errors import PlanningError
-    from .query import available_planners
+    from ..errors import PlanningError
+    from ..query import available_planners
     if args.list_planners:
         for name, ep in sorted(available_planners().items()):
             ui.out.print(f"{name:16s} {ep.value}")
@@ -276,8 +276,9 @@ def cmd_plan(args, ui: UI) -> int:
         plan_limit = args.plan_time_limit
     robot = None
     if args.robot:
-        from .reach import reach_checker_from_args
-        robot = reach_checker_from_args(asm, args)
+        from ..reach import ReachOptions, reach_checker
+        robot = reach_checker(asm, ReachOptions(args.robot, base=args.robot_base, tool=args.tool,
+                                                seed=int(args.seed or 0)))
     elif args.robot_base or args.tool:
         raise PlanningError("--robot-base and --tool need --robot")
     target = None
@@ -286,7 +287,7 @@ def cmd_plan(args, ui: UI) -> int:
         if len(target) == 1:
             target = target[0]
     out = Path(args.output) if args.output else Path(Path(args.scene).stem + ".plan.json")
-    from .search import plan
+    from ..search import plan
     progress_bar = ui.progress()
     state = {"task": None}
 
@@ -302,7 +303,7 @@ def cmd_plan(args, ui: UI) -> int:
         elif e.kind == "step" and state["task"] is not None:
             progress_bar.update(state["task"], completed=e.done)
 
-    from .errors import PlanInterrupted
+    from ..errors import PlanInterrupted
     try:
         with progress_bar:
             result = plan(asm, operation=args.op, target=target, planners=chain,
@@ -391,8 +392,8 @@ def _reason(u) -> str:
 def cmd_check(args, ui: UI) -> int:
     import math
 
-    from .errors import PlanningError
-    from .plan import Plan, check
+    from ..errors import PlanningError
+    from ..plan import Plan, check
     for opt in ("resolution", "tolerance", "step_fraction"):
         v = getattr(args, opt, None)
         if v is not None and not (math.isfinite(v) and v > 0):
@@ -404,7 +405,7 @@ def cmd_check(args, ui: UI) -> int:
     if oracle in ("world", "both"):
         rep = check(asm, p, resolution=args.resolution, tolerance=args.tolerance)
     if oracle in ("exact", "both"):
-        from . import oracle as eo
+        from .. import oracle as eo
         ex = eo.check_exact(asm, p, tolerance=args.tolerance,
                             step_fraction=args.step_fraction or eo.DEFAULT_STEP_FRACTION)
     tag = (lambda name: f"{name}: ") if oracle == "both" else (lambda name: "")
@@ -415,9 +416,9 @@ def cmd_check(args, ui: UI) -> int:
     if oracle == "both":
         import numpy as np
 
-        from .geometry import interpolate
-        from .mesh import Tessellation
-        from .world import World
+        from ..geometry import interpolate
+        from ..mesh import Tessellation
+        from ..world import World
         world = None
         for d in eo.compare(rep.problems, ex):
             said = lambda lines: "fails" if lines else "passes"
@@ -462,7 +463,7 @@ def cmd_check(args, ui: UI) -> int:
 
 
 def cmd_convert(args, ui: UI) -> int:
-    from .formats import save
+    from ..formats import save
     asm = _load(args.scene, args.units, args.mesh_accuracy)
     save(asm, args.output)
     ui.info(f"wrote {args.output} ({len(asm.parts)} parts)")
@@ -484,7 +485,7 @@ def main(argv=None) -> int:
 
 
 def _main(argv=None) -> int:
-    from .errors import SpError
+    from ..errors import SpError
     parser = _parser()
     args = parser.parse_args(argv)
     logging.basicConfig(level=logging.WARNING if args.verbose == 0 else
@@ -518,6 +519,3 @@ def _main(argv=None) -> int:
               "please report it)", file=sys.stderr)
         return 1
 
-
-if __name__ == "__main__":  # pragma: no cover
-    sys.exit(main())

@@ -1,0 +1,7 @@
+"""``python -m sp.cli``: the ``sp`` command."""
+
+import sys
+
+from . import main
+
+sys.exit(main())
