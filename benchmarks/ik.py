@@ -2,16 +2,16 @@
 
     python benchmarks/ik.py [--targets 1000] [--robot ur5e] [--seed 0] [--out benchmarks/results]
 
-The targets are what sp.reach solves while planning ``scenes/blocks_model.sp`` (units inch): for
+The targets are what sp.robot solves while planning ``scenes/blocks_model.sp`` (units inch): for
 every step of the plan made without a robot, every grasp candidate of the moving part times every
 IK pose of its removal path (the path cut at 2 cm), as flange poses in the frame of the base that
 stands in front of the step's approach face; the first ``--targets`` of them, in plan order. Each
 target gets one initial configuration, drawn from a seeded generator within the joint limits; both
-ways start from the same one, with the same settings (the defaults of :class:`sp.reach.IKSettings`:
+ways start from the same one, with the same settings (the defaults of :class:`sp.robot.IKSettings`:
 at most 60 damped-least-squares iterations, convergence at 1e-6 m and 1e-6 rad).
 
-- batched: one :func:`sp.reach.solve_ik` call with all targets, ``(B, n_joints)``;
-- loop: :func:`sp.reach.solve_ik` once per target, ``(1, n_joints)``, in a Python loop;
+- batched: one :func:`sp.robot.solve_ik` call with all targets, ``(B, n_joints)``;
+- loop: :func:`sp.robot.solve_ik` once per target, ``(1, n_joints)``, in a Python loop;
 - also, for reference: the batched call with the planner's restarts per target (8; success: any
   restart converged), and pytorch-kinematics' own ``PseudoInverseIK`` (its defaults, the same
   tolerances and iteration limit) on the same targets and initial configurations.
@@ -38,7 +38,7 @@ ROOT = Path(__file__).resolve().parents[1]
 
 def targets(n: int, robot_name: str) -> tuple[np.ndarray, object]:
     from sp.formats import load
-    from sp.reach import ReachChecker, Robot
+    from sp.robot import ReachChecker, Robot
     from sp.search import plan
     from sp.world import World
     asm = load(ROOT / "scenes" / "blocks_model.sp")
@@ -66,7 +66,7 @@ def main(argv=None) -> int:
     a = ap.parse_args(argv)
     import torch
     import pytorch_kinematics as pk
-    from sp.reach import IKSettings, random_configurations, solve_ik
+    from sp.robot import IKSettings, random_configurations, solve_ik
     torch.set_num_threads(1)
     T, robot = targets(a.targets, a.robot)
     n = len(T)

@@ -10,7 +10,7 @@ cases at small sizes), inputs are made from a seeded generator until the reader'
 - a scene (``.sp``, IGES, mesh, manifest) is loaded with :func:`sp.load` and, when it loads, its
   collision world is built (every part meshed, eroded and put into FCL: the mesh layer sees
   whatever the reader let through);
-- a URDF is loaded with :meth:`sp.reach.Robot.from_urdf`;
+- a URDF is loaded with :meth:`sp.robot.Robot.from_urdf`;
 - a plan is read with :meth:`sp.plan.Plan.load` and, when it reads, checked with
   :func:`sp.plan.check` against its (small) scene.
 
@@ -449,7 +449,7 @@ def _scene(path: Path) -> None:
 
 
 def _urdf(path: Path) -> None:
-    from sp.reach import Robot
+    from sp.robot import Robot
     Robot.from_urdf(path)
 
 

@@ -491,7 +491,7 @@ def check(assembly, plan: Plan, *, resolution: float | None = None, tolerance: f
     reverse order); removal paths start at the assembled pose and end with the part's box outside
     the boundary (insertions the reverse); the boundary encloses the model; along every path the
     moving part overlaps no present part by more than the tolerance; robot joint values, where
-    present, reproduce the grasp (``robot_checker``, see :mod:`sp.reach`).
+    present, reproduce the grasp (``robot_checker``, see :mod:`sp.robot`).
 
     ``tolerance`` and ``resolution``, when given, must be positive (PlanningError otherwise). A pose
     farther from the scene than :data:`FAR` times its size, or a segment that needs more than
@@ -642,7 +642,7 @@ def check(assembly, plan: Plan, *, resolution: float | None = None, tolerance: f
             for msg in robot_checker(assembly, plan, s, world):
                 prob(f"{where}: {msg}")
         elif sane and s.robot is not None and s.robot.get("joints") is not None:
-            from .reach import check_step_robot  # noqa: F401  (imports torch only when needed)
+            from .robot import check_step_robot  # noqa: F401  (imports torch only when needed)
             for msg in check_step_robot(assembly, plan, s, world):
                 prob(f"{where}: {msg}")
         if on_verified is not None and not problems:

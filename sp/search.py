@@ -95,7 +95,7 @@ class PlanOptions:
     """Previous experience (a baseline turns it off: every candidate is retried in every pass)."""
     broadphase: bool = True
     robot: object | None = None
-    """A :class:`sp.reach.ReachChecker` to require robot reach for every move, or None."""
+    """A :class:`sp.robot.ReachChecker` to require robot reach for every move, or None."""
     scene: str | None = None
     check: bool = False
     """Re-validate the plan with :func:`sp.plan.check` before returning it; a plan that fails is an

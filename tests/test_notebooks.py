@@ -30,7 +30,7 @@ def _missing_for_02() -> list[str]:
 
 
 def _missing_for_03() -> list[str]:
-    return [] if importlib.util.find_spec("sp.reach") is not None else ["sp.reach"]
+    return [] if importlib.util.find_spec("sp.robot") is not None else ["sp.robot"]
 
 
 def _case(name: str, missing: list[str]):

@@ -1,9 +1,9 @@
-"""Robot and tool reach (sp.reach): the arm models, tools, grasps, batched IK, the planner's use of
+"""Robot and tool reach (sp.robot): the arm models, tools, grasps, batched IK, the planner's use of
 reach (the blocks model with a UR5e; a scene where the robot reaches only some faces) and sp check's
 re-verification of the joint values.
 
 The forward kinematics used to judge the planner's joint values here is written from the published
-DH tables (the URDF headers) in numpy: it shares nothing with sp.reach or pytorch-kinematics.
+DH tables (the URDF headers) in numpy: it shares nothing with sp.robot or pytorch-kinematics.
 """
 
 from __future__ import annotations
@@ -21,7 +21,9 @@ import pytorch_kinematics  # noqa: F401 (a dependency: missing, it fails)
 
 import sp  # noqa: E402
 from sp import geometry as g  # noqa: E402
-from sp import reach  # noqa: E402
+import torch  # noqa: E402
+
+from sp import robot as reach  # noqa: E402
 from sp.errors import RobotError  # noqa: E402
 from sp.formats import load  # noqa: E402
 from sp.model import UNIT_METRES  # noqa: E402
@@ -137,7 +139,7 @@ def faces_plan() -> tuple[Plan, Recorder]:
 @pytest.mark.parametrize("name", ["ur5e", "irb120"])
 def test_chain_is_float64_and_matches_the_published_dh_table(name):
     robot = reach.Robot.load(name)
-    assert robot.n == 6 and robot.chain.dtype == reach.torch.float64
+    assert robot.n == 6 and robot.chain.dtype == torch.float64
     rng = np.random.default_rng(0)
     q = rng.uniform(-math.pi, math.pi, size=(64, 6))
     got = robot.flange(q)
@@ -283,7 +285,7 @@ def test_batched_ik_solves_reachable_targets_and_equals_the_loop():
     q_true = reach.random_configurations(robot, 400, seed=1)
     # away from singularities (where damped least squares creeps): the smallest singular value of
     # the Jacobian at least 0.02
-    J = robot.chain.jacobian_tensor(reach.torch.tensor(q_true)).numpy()
+    J = robot.chain.jacobian_tensor(torch.tensor(q_true)).numpy()
     q_true = q_true[np.linalg.svd(J, compute_uv=False).min(axis=1) >= 0.02][:200]
     T = robot.flange(q_true)
     q0 = reach.random_configurations(robot, 200, seed=2)
@@ -454,7 +456,7 @@ def test_check_rejects_a_jump_between_poses():
     T = robot.flange(q[-1:])
     seeds = reach.random_configurations(robot, 64, 3)
     r = reach.solve_ik(robot, np.repeat(T, 64, axis=0), seeds)
-    other = [x for x, c in zip(r.q, r.converged) if c and np.max(np.abs(reach._wrap(x - q[-1]))) > 0.5]
+    other = [x for x, c in zip(r.q, r.converged) if c and np.max(np.abs(__import__("sp.robot.reach", fromlist=["_wrap"])._wrap(x - q[-1]))) > 0.5]
     assert other
     rec["joints"][-1] = [float(v) for v in other[0]]
     msgs = _problems(0, rec)

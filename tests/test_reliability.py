@@ -233,7 +233,7 @@ def test_manifest_scale_is_checked_before_it_is_applied(tmp_path):
 
 def test_urdf_joint_cycle_is_an_error_not_a_hang(tmp_path):
     from sp.errors import RobotError
-    from sp.reach import Robot
+    from sp.robot import Robot
     cyc = R.SMALL_URDF.replace('<parent link="base_link"/><child link="upper"/>',
                                '<parent link="fore"/><child link="upper"/>')
     f = _write(tmp_path, "cycle.urdf", cyc)
@@ -251,7 +251,7 @@ _URDF_BUGS = {
 @pytest.mark.parametrize("case", list(_URDF_BUGS), ids=list(_URDF_BUGS))
 def test_urdf_with_undefined_links_is_a_robot_error(case, tmp_path):
     from sp.errors import RobotError
-    from sp.reach import Robot
+    from sp.robot import Robot
     f = _write(tmp_path, "bad.urdf", _URDF_BUGS[case](R.SMALL_URDF))
     with pytest.raises(RobotError, match=r"bad\.urdf"):
         Robot.from_urdf(f)
@@ -393,7 +393,7 @@ def test_mutated_manifests_of_any_types_give_only_scene_errors(rng, as_json, tmp
 
 def _only_robot_errors(path: Path) -> None:
     from sp.errors import RobotError
-    from sp.reach import Robot
+    from sp.robot import Robot
     try:
         with R.deadline(20):
             Robot.from_urdf(path)

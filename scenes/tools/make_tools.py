@@ -1,10 +1,10 @@
 """Write the tool meshes of this folder (``*.obj``) from the dimensions below.
 
 Run it from the repository root after changing a dimension (``python scenes/tools/make_tools.py``);
-the ``.json`` files next to each mesh give the tool centre point and the settings that sp.reach uses,
+the ``.json`` files next to each mesh give the tool centre point and the settings that sp.robot uses,
 and must agree with the numbers here. Every mesh is in metres, in the robot's flange frame (z out of
 the flange face, the tool's own axis), and is the fixed part of the tool only: the gripper's two
-fingers move, so sp.reach places them as boxes at the opening of each grasp (``gripper`` in the
+fingers move, so sp.robot places them as boxes at the opening of each grasp (``gripper`` in the
 json).
 """
 

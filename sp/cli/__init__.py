@@ -276,7 +276,7 @@ def cmd_plan(args, ui: UI) -> int:
         plan_limit = args.plan_time_limit
     robot = None
     if args.robot:
-        from ..reach import ReachOptions, reach_checker
+        from ..robot import ReachOptions, reach_checker
         robot = reach_checker(asm, ReachOptions(args.robot, base=args.robot_base, tool=args.tool,
                                                 seed=int(args.seed or 0)))
     elif args.robot_base or args.tool:

@@ -72,8 +72,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Callable, Iterable, Sequence
 
-from .errors import SpError
-from .query import DEFAULT_CHAIN, DEFAULT_PLAN_TIME_LIMIT
+from ..errors import SpError
+from ..query import DEFAULT_CHAIN, DEFAULT_PLAN_TIME_LIMIT
 
 __all__ = ["Status", "PlanOptions", "Scene", "Job", "SceneResult", "Event", "BatchReport",
            "expand_scenes", "scene_key", "scene_files", "attempt", "plan_scene", "run_batch",
@@ -516,8 +516,8 @@ def plan_scene(job: Job) -> SceneResult:
     """Load and plan one scene here, in this process (``check=True``): never raises for a scene
     that cannot be read or planned, it reports it."""
     from dataclasses import replace
-    from .formats import load
-    from .search import plan as make_plan
+    from ..formats import load
+    from ..search import plan as make_plan
     t0 = time.monotonic()
     c0 = time.process_time()
     o = job.options
@@ -534,7 +534,7 @@ def plan_scene(job: Job) -> SceneResult:
             asm = load(path, units=o.units)
             robot = None
             if o.robot:
-                from .reach import ReachOptions, reach_checker
+                from ..robot import ReachOptions, reach_checker
                 robot = reach_checker(asm, ReachOptions(o.robot, base=o.robot_base, tool=o.tool, seed=o.seed))
             limit = {} if o.time_limit is None else {"time_limit": o.time_limit}
             p = make_plan(asm, operation=o.operation, planners=o.planners, **limit,
@@ -815,8 +815,8 @@ def _ray_attempt(job: Job) -> SceneResult:
 
 def _resumable(path: Path, scene: Scene, key: str) -> SceneResult | None:
     """The earlier result in ``path`` if it is a valid plan of this scene with this key."""
-    from .errors import PlanError
-    from .plan import Plan
+    from ..errors import PlanError
+    from ..plan import Plan
     if not path.is_file():
         return None
     try:
@@ -834,8 +834,8 @@ def _resumable(path: Path, scene: Scene, key: str) -> SceneResult | None:
 def write_summary(out_dir, results: Sequence[SceneResult], *, options: PlanOptions, backend: str,
                   workers: int, seconds: float, finished: bool) -> None:
     """``summary.json`` and ``summary.csv`` in ``out_dir``, each written atomically."""
-    from . import __version__
-    from .io import atomic_write
+    from .. import __version__
+    from ..io import atomic_write
     out = Path(out_dir)
     rows = [r.row() for r in results]
     counts = {"scenes": len(results), "resumed": sum(r.resumed for r in results)}
@@ -956,7 +956,7 @@ def run_batch(scenes: Sequence[Scene], out_dir, options: PlanOptions = PlanOptio
 
 def _store(plans: Path, r: SceneResult) -> None:
     """Write the result's plan atomically, or remove a stale plan of a scene that now has none."""
-    from .io import atomic_write
+    from ..io import atomic_write
     path = plans / f"{r.name}.plan.json"
     if r.plan_json is not None:
         atomic_write(path, r.plan_json.encode())
@@ -987,7 +987,7 @@ _ADDRESS = re.compile(r"^(auto|local|(ray|rays)://\S+|[\w.\-\[\]:]+:\d+)$")
 
 
 def add_arguments(parser) -> None:
-    from .cli import robot_arguments
+    from ..cli import robot_arguments
     parser.epilog = EXAMPLES
 
     def error(message: str):  # bad arguments exit 1 (2 means "some plans are not complete")
@@ -1026,8 +1026,8 @@ def add_arguments(parser) -> None:
 
 def options_from_args(args) -> PlanOptions:
     """The :class:`PlanOptions` of ``sp batch`` arguments, validated (bad ones raise SpError)."""
-    from .model import UNIT_METRES
-    from .query import available_planners
+    from ..model import UNIT_METRES
+    from ..query import available_planners
     chain = tuple(x.strip() for x in args.planner.split(",") if x.strip())
     if not chain:
         raise SpError("--planner names no planner")

@@ -108,9 +108,9 @@ from pathlib import Path
 
 import numpy as np
 
-from . import geometry as g
-from .errors import RobotError
-from .model import UNIT_METRES, Assembly
+from .. import geometry as g
+from ..errors import RobotError
+from ..model import UNIT_METRES, Assembly
 
 try:
     import torch
@@ -641,7 +641,7 @@ class PartGeometry:
 
 def part_geometry(assembly: Assembly, names, tess=None) -> PartGeometry:
     """The :class:`PartGeometry` of the parts ``names`` (a name or a tuple of names) of ``assembly``."""
-    from .mesh import part_mesh
+    from ..mesh import part_mesh
     names = (names,) if isinstance(names, str) else tuple(names)
     vs, fs, n0 = [], [], 0
     attrs: list = []

@@ -28,7 +28,7 @@ keeps a colour of its own and only the faintness of ``out`` parts tells the stat
 
 **Robot.** Where a step has a ``robot`` with joint values (``plan-format.md``: ``name, base, tool,
 grasp, joints``, one joint vector per path pose), the arm is drawn as lines between its link frames
-and the tool as its mesh on the flange, by forward kinematics (:class:`sp.reach.Robot`) of the
+and the tool as its mesh on the flange, by forward kinematics (:class:`sp.robot.Robot`) of the
 joints interpolated along the path; the robot and tool are found as ``sp check`` finds them
 (``urdf``/``name``, ``tool_file``/``tool``). The robot works in metres, the base pose is in model
 units. This is the only place where sp.viz imports torch.
@@ -49,8 +49,8 @@ from pathlib import Path
 
 import numpy as np
 
-from . import geometry as g
-from .errors import SpError
+from .. import geometry as g
+from ..errors import SpError
 
 __all__ = ["Style", "PartView", "Frame", "RobotView", "Gif", "VizError", "STATE_COLORS", "PART_COLORS", "frame_at",
            "frames", "figure", "save_html", "still", "save_png", "animation", "save", "add_arguments",
@@ -165,7 +165,7 @@ def _meshes(assembly) -> dict[str, _PartMesh]:
     hit = _MESHES.get(key)
     if hit is not None and hit[0]() is assembly:
         return hit[1]
-    from .mesh import Tessellation, part_mesh
+    from ..mesh import Tessellation, part_mesh
     tess = Tessellation(chord_rel=VIEW_CHORD_REL, min_segments=16, max_segments=256)
     out = {}
     for p in assembly.parts:
@@ -401,11 +401,11 @@ def _box_mesh(size, T) -> tuple[np.ndarray, np.ndarray]:
 
 def _robot_views(assembly, plan, step, where: list[tuple[int, float]]) -> list[RobotView]:
     """The robot of a step (its ``robot`` record, ``plan-format.md``) at each (path segment,
-    fraction): the arm by forward kinematics (:class:`sp.reach.Robot`) of the joint values
+    fraction): the arm by forward kinematics (:class:`sp.robot.Robot`) of the joint values
     interpolated along the path, the tool (and a gripper's fingers, at the record's ``opening``) where
     the grasp holds the moving part."""
-    from .errors import RobotError
-    from .model import UNIT_METRES
+    from ..errors import RobotError
+    from ..model import UNIT_METRES
     rec = step.robot
     hint = "; draw without it (robot=False, --no-robot)"
     units = assembly.units or getattr(plan, "units", None)
@@ -413,7 +413,7 @@ def _robot_views(assembly, plan, step, where: list[tuple[int, float]]) -> list[R
         raise VizError("the plan has a robot but the scene has no units (the robot is in metres): give "
                        "--units" + hint)
     try:
-        from . import reach
+        from .. import robot as reach
         robot = reach.Robot.load(rec.get("urdf") or rec.get("name"))
         tool_name = rec.get("tool_file") or rec.get("tool")
         tool = reach.Tool.load(tool_name) if tool_name else None
@@ -488,7 +488,7 @@ def _view(assembly, plan, style: Style, all_frames: list[Frame]) -> _View:
     else:
         first = next((s.approach for s in plan.steps if s.approach is not None), None) if plan else None
         if first is None:
-            from .heuristics import approach_directions
+            from ..heuristics import approach_directions
             cands = approach_directions(assembly) if assembly.parts else []
             first = cands[0].direction if cands else np.array([0.0, 0.0, 1.0])
         up = _axis_like(first)
@@ -831,7 +831,7 @@ _GO_TO_STEP = """
 
 def save_html(fig, path) -> Path:
     """Write a plotly figure as one self-contained HTML page (plotly.js embedded: works offline)."""
-    from .io import atomic_write
+    from ..io import atomic_write
     path = Path(path)
     title = fig.layout.title.text if fig.layout.title and fig.layout.title.text else "sp"
     html = fig.to_html(include_plotlyjs=True, full_html=True, div_id="sp-viz", auto_play=False,
@@ -1221,7 +1221,7 @@ def still(assembly, plan=None, *, step: int | None = None, at: float = 0.5, size
 
 def save_png(fig, path) -> Path:
     """Write a matplotlib figure (from :func:`still`) as a PNG."""
-    from .io import atomic_write
+    from ..io import atomic_write
     buf = io.BytesIO()
     fig.savefig(buf, format="png", dpi=fig.dpi, facecolor=fig.get_facecolor())
     atomic_write(Path(path), buf.getvalue())
@@ -1239,7 +1239,7 @@ class Gif:
     durations_ms: tuple[int, ...] = field(repr=False, default=())
 
     def save(self, path) -> Path:
-        from .io import atomic_write
+        from ..io import atomic_write
         atomic_write(Path(path), self.data)
         log.info("wrote %s (%d frames)", path, self.frames)
         return Path(path)
@@ -1387,8 +1387,8 @@ def add_arguments(parser) -> None:
 def run(args, ui) -> int:
     """``sp show``: write each ``-o`` file."""
     import json
-    from .formats import load
-    from .plan import Plan
+    from ..formats import load
+    from ..plan import Plan
     outs = [Path(o) for o in args.output]
     for o in outs:
         if o.suffix.lower() not in SUFFIXES:
