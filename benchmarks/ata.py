@@ -19,7 +19,7 @@ Per (problem, seed) and chain, one job in a process of its own, under ``--limit`
   range and checking resolution, goal states along the six world axes (clear of the boundary in every direction), no straight seeding, no stages) for the
   moving part ``1``, for the whole limit; part ``0`` then leaves straight.
 
-A run counts as solved when it gives a complete plan that :func:`sp.plan.check` accepts (the same
+A run counts as solved when it gives a complete plan that :func:`sp.check.check` accepts (the same
 independent check as ``sp check``). Its time is the planning time (the search's, or the query's),
 loading the meshes and the check excluded; an unsolved run counts as the limit in the medians of
 all runs. Both chains' times include building the collision world (eroded meshes and their FCL
@@ -70,7 +70,8 @@ def job(problem: str, seed: int, chain: str, limit: float, data: Path, tolerance
     import numpy as np
     from sp import geometry as g
     from sp.formats import load
-    from sp.plan import Plan, Step, check
+    from sp.check import check
+    from sp.plan import Plan, Step
 
     with tempfile.TemporaryDirectory(prefix="sp-ata-"):
         # the folder as it is (properties.json places the parts), as `sp plan FOLDER` reads it
@@ -283,7 +284,7 @@ def table(args) -> str:
             f"machine load (1 min) during "
             f"the runs {min(loads):.1f}..{max(loads):.1f}. sp: {chain} through the search; "
             "baseline: plain OMPL RRTConnect (OMPL's defaults, goal states along the six world axes). Solved = a complete plan "
-            "that sp.plan.check accepts.\n")
+            "that sp.check.check accepts.\n")
     text = head + "\n" + "\n".join(lines) + "\n"
     if any(r.get("carried_from") for r in recs):
         text += ("\n\\* carried over from an earlier run, not re-run here (each record names its source in "

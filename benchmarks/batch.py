@@ -26,6 +26,7 @@ import time
 from pathlib import Path
 
 from sp import batch
+from sp.batch.pool import cores
 from sp.formats import kr
 from sp.generators import bolted_assembly
 
@@ -90,13 +91,13 @@ def main(argv=None) -> int:
     command = "python benchmarks/batch.py " + " ".join(sys.argv[1:] if argv is None else argv)
     doc = {"benchmark": "sp batch throughput", "command": command.strip(), "scenes": a.scenes,
            "generator": "sp.generators.bolted_assembly(seed), seeds 0..N-1",
-           "machine": {"cores": batch._cores(), "python": platform.python_version(),
+           "machine": {"cores": cores(), "python": platform.python_version(),
                        "platform": platform.platform(), "sched_autogroup": _autogroup()},
            "best_wall_s": {"1": best[1], "2": best[2]}, "ratio_2_over_1": round(ratio, 3),
            "runs": runs}
     (out / "batch.json").write_text(json.dumps(doc, indent=1) + "\n")
     lines = [f"# sp batch throughput: {a.scenes} scenes (bolted_assembly seeds 0..{a.scenes - 1}), "
-             f"{batch._cores()} cores", "", f"`{command.strip()}`, {time.strftime('%Y-%m-%d %H:%M')}", "",
+             f"{cores()} cores", "", f"`{command.strip()}`, {time.strftime('%Y-%m-%d %H:%M')}", "",
              "| backend | workers | wall s | scenes/s | sum of scene wall s | sum of scene CPU s | cores used "
              "| load before -> after |",
              "|---|---|---|---|---|---|---|---|"]

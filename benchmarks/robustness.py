@@ -469,7 +469,8 @@ def _plan_scene():
 
 
 def _plan(path: Path) -> None:
-    from sp.plan import Plan, check
+    from sp.check import check
+    from sp.plan import Plan
     asm, _ = _plan_scene()
     p = Plan.load(path)
     check(asm, p)

@@ -12,10 +12,10 @@ it out of the boundary. The positions where it may turn are found as it slides:
 
 A best-first search over these positions (fewest segments first, then shortest) finds the path;
 positions are merged on a grid of half the world's resolution. Slides are marched at the world's
-resolution; the path found is re-validated segment by segment with the world's motion check at a
-quarter of it (what ``sp check`` does) and, should a segment fail there, the search is run again with
-slides marched at that finer resolution. Rotations are not tried: that is what the OMPL planners
-are for. The search stops after ``max_seconds`` (5 s), however long the query may take: it is the
+resolution; the path found is re-validated segment by segment at the kit's fine resolution
+(:func:`planners.kit.check_path`, what ``sp check`` does) and, should a segment fail there, the
+search is run again with slides marched at that finer resolution. Rotations are not tried: that
+is what the OMPL planners are for. The search stops after ``max_seconds`` (5 s), however long the query may take: it is the
 cheap try that comes before OMPL.
 """
 
@@ -30,7 +30,9 @@ import numpy as np
 
 from sp import geometry as g
 from sp.errors import PlanningError
-from sp.query import RemovalQuery, RemovalResult, Status, query_directions, refusal
+from sp.query import RemovalQuery, RemovalResult, Status
+
+from .kit import Budget, check_path, fine_resolution, query_directions, refusal
 
 __all__ = ["AxisPathPlanner", "slide", "exit_distance_from"]
 
@@ -149,39 +151,38 @@ class AxisPathPlanner:
     # ------------------------------------------------------------------ protocol
 
     def plan(self, query: RemovalQuery) -> RemovalResult:
-        t0 = time.perf_counter()
+        budget = Budget.of(query, self.max_seconds)
         world = query.world
         part = query.part
-        refused = refusal(self.name, query, t0)
+        refused = refusal(self.name, query, budget.t0)
         if refused is not None:
             return refused
         dirs = self._directions(query)
-        res = world.resolution
-        deadline = time.monotonic() + min(query.time_left(), self.max_seconds)
         result = None
-        checks = 0
-        for step in (res, res / 4):
-            found, blockers, n, expanded, timed_out = self._search(world, part, dirs, step, deadline)
+        checks = 0  # this planner's own tally: the start pose checked by refusal is not counted
+        for step in (world.resolution, fine_resolution(world)):
+            found, blockers, n, expanded, timed_out = self._search(world, part, dirs, step,
+                                                                   budget.deadline)
             checks += n
             if found is None:
                 status = Status.TIMEOUT if timed_out else Status.BLOCKED
                 result = RemovalResult(status, self.name, blockers=blockers, complete=False,
-                                       seconds=time.perf_counter() - t0, checks=checks,
+                                       seconds=budget.seconds, checks=checks,
                                        tried=(f"{self.name} ({expanded} positions)",),
                                        detail={"positions": expanded})
                 break
             path, exit_dir = found
-            bad, n = self._validate(world, part, path)
-            checks += n
-            if not bad:
+            pc = check_path(world, part, path)
+            checks += pc.checks
+            if pc.valid:
                 return RemovalResult(Status.FOUND, self.name, path=path, direction=exit_dir,
                                      blockers=frozenset(), complete=False,
-                                     seconds=time.perf_counter() - t0, checks=checks,
+                                     seconds=budget.seconds, checks=checks,
                                      tried=(f"{self.name} ({len(path) - 1} segments)",),
                                      detail={"positions": expanded, "segments": len(path) - 1,
                                              "step": step})
             result = RemovalResult(Status.BLOCKED, self.name, blockers=blockers, complete=False,
-                                   seconds=time.perf_counter() - t0, checks=checks,
+                                   seconds=budget.seconds, checks=checks,
                                    tried=(f"{self.name} (path failed the fine check)",))
         return result
 
@@ -250,15 +251,3 @@ class AxisPathPlanner:
     @staticmethod
     def _key(p, grid: float) -> tuple[int, int, int]:
         return tuple(int(x) for x in np.round(p / grid))
-
-    @staticmethod
-    def _validate(world, part: str, path) -> tuple[bool, int]:
-        """Whether some segment fails the world's motion check at a quarter of its resolution."""
-        checks = 0
-        fine = world.resolution / 4
-        for a, b in zip(path[:-1], path[1:]):
-            mc = world.check_motion(part, a, b, resolution=fine)
-            checks += mc.checks
-            if not mc.valid:
-                return True, checks
-        return False, checks

@@ -46,6 +46,9 @@ import numpy as np
 from sp import geometry as g
 from sp.query import RemovalQuery, RemovalResult, Status
 
+from .kit import (Budget, check_path, direction_label, exit_direction, fine_resolution, refusal, shortcut,
+                  straight_exit)
+
 __all__ = ["FollowPlanner", "trace_centreline", "fit_circle"]
 
 _TWISTS = tuple(math.radians(x) * sg for x in (5, 10, 20, 40, 60, 90, 120, 150) for sg in (1, -1)) + (math.pi,)
@@ -190,7 +193,7 @@ class _Ride:
 
     def pose(self, k: int, twist: float = 0.0, offset=None) -> np.ndarray:
         hk, tk, qk = self.frames[k]
-        q = qk if twist == 0.0 else g._qmul(g.quat_from_axis_angle(tk, twist), qk)
+        q = qk if twist == 0.0 else g.quat_multiply(g.quat_from_axis_angle(tk, twist), qk)
         shift = hk - self.h0
         if offset is not None:
             shift = shift + (offset - (offset @ tk) * tk)   # across the rod only
@@ -261,20 +264,16 @@ class FollowPlanner:
     cost = 5
 
     def plan(self, query: RemovalQuery) -> RemovalResult:
-        t0 = time.perf_counter()
+        budget = Budget.of(query)
         world = query.world
         part = query.part
         tried: list[str] = []
         blockers: set[str] = set()
-        if not isinstance(part, str):
-            return RemovalResult(Status.BLOCKED, self.name, seconds=0.0, tried=("follow (groups: no)",))
-        checks0 = world.counters.checks
-        start_hits = world.collisions(part, g.IDENTITY)
-        if start_hits:
-            return RemovalResult(Status.INVALID_START, self.name, blockers=start_hits, complete=True,
-                                 seconds=time.perf_counter() - t0, tried=("start pose",))
-        deadline = query.deadline if query.deadline is not None else time.monotonic() + query.time_limit
-        deadline = min(deadline, time.monotonic() + query.time_limit)
+        refused = refusal(self.name, query, budget.t0)
+        if refused is not None:
+            return refused
+        deadline = budget.deadline
+        fine = fine_resolution(world)
         box = world.part_box(part)
         axes = _distinct(query.directions)[:6]
         candidates = []
@@ -292,9 +291,9 @@ class FollowPlanner:
                 for s in (1.0, -1.0):
                     candidates.append(("arc", track, a * s))
         for kind, other, a in candidates:
-            if time.monotonic() > deadline:
-                return self._result(Status.TIMEOUT, t0, world, checks0, blockers, tried)
-            label = f"follow {kind} {other} {_label(a)}"
+            if budget.expired():
+                return self._result(Status.TIMEOUT, budget, blockers, tried)
+            label = f"follow {kind} {other} {direction_label(a)}"
             tried.append(label)
             path = None
             # a ride blocked at a sharp bend may pass with frames closer together: each step
@@ -306,36 +305,32 @@ class FollowPlanner:
                     break   # nothing to ride on: a finer step will not change that
                 # screened at the world's resolution, then ridden again at the final check's
                 # where the screening ride got out and its path fails that check
-                fine = world.resolution / 4
                 path = self._ride(world, part, poses, blockers, deadline, query,
                                   world.resolution if self.screen else fine)
-                if self.screen and path is not None and not self._valid(world, part, path, fine):
+                if self.screen and path is not None and not check_path(world, part, path, fine).valid:
                     path = self._ride(world, part, poses, blockers, deadline, query, fine)
-                if path is not None or time.monotonic() > deadline:
+                if path is not None or budget.expired():
                     break
             if path is None:
                 continue
-            # every motion again at a quarter of the resolution (as sp check does): a ride that
-            # only the coarse check passed is no way out
-            from planners.ompl_se3 import shortcut
-            fine = world.resolution / 4
-            if not self._valid(world, part, path, fine):
+            # every motion again at the fine resolution (as sp check does): a ride that only the
+            # coarse check passed is no way out
+            if not check_path(world, part, path, fine).valid:
                 tried.append(f"{label}: fails the fine check")
                 continue
             short = shortcut(world, part, path, fine, deadline)
-            if self._valid(world, part, short, fine):
+            if check_path(world, part, short, fine).valid:
                 path = short
-            d = g.unit(path[-1, :3] - path[-2, :3]) if np.linalg.norm(path[-1, :3] - path[-2, :3]) > 0 else a
-            return RemovalResult(Status.FOUND, self.name, path=path, direction=d, complete=False,
-                                 seconds=time.perf_counter() - t0, checks=world.counters.checks - checks0,
+            return RemovalResult(Status.FOUND, self.name, path=path, direction=exit_direction(path, a),
+                                 complete=False,
+                                 seconds=budget.seconds, checks=budget.checks,
                                  tried=tuple(tried), detail={"mode": kind, "along": other,
                                                               "poses": int(len(path))})
-        return self._result(Status.BLOCKED, t0, world, checks0, blockers, tried)
+        return self._result(Status.BLOCKED, budget, blockers, tried)
 
-    def _result(self, status, t0, world, checks0, blockers, tried):
+    def _result(self, status, budget: Budget, blockers, tried):
         return RemovalResult(status, self.name, blockers=frozenset(blockers), complete=False,
-                             seconds=time.perf_counter() - t0, checks=world.counters.checks - checks0,
-                             tried=tuple(tried))
+                             seconds=budget.seconds, checks=budget.checks, tried=tuple(tried))
 
     # -------------------------------------------------------------------------- pose sequences
 
@@ -383,7 +378,7 @@ class FollowPlanner:
         frames = [(h0, t0, q)]
         for k in range(1, n + 1):
             hk, tk = hole(min(k * step, s_end))
-            q = g._qmul(g.rotation_between(t_prev, tk), q)
+            q = g.quat_multiply(g.rotation_between(t_prev, tk), q)
             q = q / np.linalg.norm(q)
             t_prev = tk
             frames.append((hk, tk, q))
@@ -473,17 +468,10 @@ class FollowPlanner:
             dirs.append(g.unit(mv))
         dirs += [g.unit(d) for d in query.directions[:6]]
         for d in dirs:
-            dist = world.exit_distance(part, d, pose)
-            end = pose.copy()
-            end[:3] = pose[:3] + d * dist
-            if world.check_motion(part, pose, end, resolution=resolution).valid:
+            end = straight_exit(world, part, pose, d, resolution)
+            if end is not None:
                 return end
         return None
-
-    @staticmethod
-    def _valid(world, part, path, resolution) -> bool:
-        return all(world.check_motion(part, p, q, resolution=resolution).valid
-                   for p, q in zip(path[:-1], path[1:]))
 
 
 def _principal(world, name):
@@ -507,8 +495,3 @@ def _mesh_of(world, name):
         from sp.mesh import part_mesh
         cache[name] = part_mesh(world.assembly.part(name))
     return cache[name]
-
-
-def _label(d) -> str:
-    from planners.straight import direction_label
-    return direction_label(d)

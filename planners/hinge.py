@@ -52,9 +52,10 @@ import numpy as np
 
 from sp import geometry as g
 from sp.errors import PlanningError
-from sp.query import RemovalQuery, RemovalResult, Status, refusal
+from sp.query import RemovalQuery, RemovalResult, Status
 
-from .ompl_se3 import _axis_lines, _bad_segments, _corners, shortcut
+from .kit import (Budget, axis_lines, bearings, check_path, corners, exit_direction, fine_resolution,
+                  radius_about, refusal, shortcut)
 
 __all__ = ["HingePlanner", "Candidate", "candidates"]
 
@@ -78,19 +79,8 @@ class Candidate:
 
 
 def _bearings(world, name: str) -> list[tuple[str, g.Box]]:
-    """``(other part, overlap box)`` for each present part whose box meets the part's (widened by two
-    tolerances), the largest overlap first."""
-    box = world.part_box(name)
-    pad = 2 * world.tolerance
-    out = []
-    for other in world.names:
-        if other == name or other not in world.present:
-            continue
-        ob_ = world.part_box(other)
-        lo = np.maximum(box.lo, ob_.lo - pad)
-        hi = np.minimum(box.hi, ob_.hi + pad)
-        if np.all(hi >= lo):
-            out.append((other, g.Box(lo, hi)))
+    """The kit's :func:`planners.kit.bearings`, the largest overlap first."""
+    out = bearings(world, name)
     out.sort(key=lambda t: (-float(np.prod(t[1].hi - t[1].lo + world.tolerance)), t[0]))
     return out
 
@@ -98,16 +88,16 @@ def _bearings(world, name: str) -> list[tuple[str, g.Box]]:
 def candidates(world, name: str, directions, pivot_step: float = 0.5, screws: bool = True,
                per_end: int = 8) -> list[Candidate]:
     """The candidates of one query, in the order they are tried (see the module docstring)."""
-    lines = _axis_lines(directions, 3)
+    lines = axis_lines(directions, 3)
     step = max(pivot_step * world.resolution, 1e-12)
     out: list[Candidate] = []
     for pin, bear in _bearings(world, name):
-        corners = _corners(bear)
+        cs = corners(bear)
         centre = 0.5 * (bear.lo + bear.hi)
-        extent = [float(np.ptp(corners @ d)) for d in lines]
+        extent = [float(np.ptp(cs @ d)) for d in lines]
         for k in sorted(range(len(lines)), key=lambda k: (-extent[k], k)):
             d = lines[k]
-            proj = corners @ d
+            proj = cs @ d
             lo, hi = float(proj.min()), float(proj.max())
             mid = float(centre @ d)
             us: list[float] = []
@@ -123,11 +113,6 @@ def candidates(world, name: str, directions, pivot_step: float = 0.5, screws: bo
             if screws:
                 out.append(Candidate(d, d, centre, pin))
     return out
-
-
-def _radius(world, name: str, c) -> float:
-    box = world.part_box(name)
-    return max(float(np.max(np.linalg.norm(_corners(box) - c, axis=1))), 1e-9)
 
 
 @dataclass
@@ -169,34 +154,31 @@ class HingePlanner:
     # ------------------------------------------------------------------ protocol
 
     def plan(self, query: RemovalQuery) -> RemovalResult:
-        t0 = time.perf_counter()
+        budget = Budget.of(query, self.max_seconds)
         world = query.world
         part = query.part
-        c0 = world.counters.checks
-        refused = refusal(self.name, query, t0)
+        refused = refusal(self.name, query, budget.t0)
         if refused is not None:
             return refused
-        deadline = time.monotonic() + min(query.time_left(), self.max_seconds)
+        deadline = budget.deadline
         cands = candidates(world, part, query.directions, self.pivot_step, self.screws, self.per_end)
         blockers: set[str] = set()
         tried = 0
         timed_out = False
         for cand in cands:
-            if time.monotonic() > deadline:
+            if budget.expired():
                 timed_out = True
                 break
             tried += 1
             path, timed_out = self._candidate(world, part, cand, deadline, blockers)
             if path is not None:
-                path = shortcut(world, part, path, world.resolution / 4, deadline)
-                d = path[-1][:3] - path[-2][:3]
-                nd = float(np.linalg.norm(d))
+                path = shortcut(world, part, path, fine_resolution(world), deadline)
                 swing = 2.0 * math.degrees(max(math.acos(min(1.0, abs(float(p[3])))) for p in path))
                 return RemovalResult(
                     Status.FOUND, self.name, path=path,
-                    direction=d / nd if nd > 0 else np.asarray(cand.slide, dtype=float),
-                    blockers=frozenset(blockers), complete=False, seconds=time.perf_counter() - t0,
-                    checks=world.counters.checks - c0,
+                    direction=exit_direction(path, cand.slide),
+                    blockers=frozenset(blockers), complete=False, seconds=budget.seconds,
+                    checks=budget.checks,
                     tried=(f"{self.name} ({tried} of {len(cands)} hinges)",),
                     detail={"candidates": len(cands), "tried": tried, "pin": cand.pin,
                             "slide": [float(v) for v in cand.slide],
@@ -207,7 +189,7 @@ class HingePlanner:
                 break
         status = Status.TIMEOUT if timed_out else Status.BLOCKED
         return RemovalResult(status, self.name, blockers=frozenset(blockers), complete=False,
-                             seconds=time.perf_counter() - t0, checks=world.counters.checks - c0,
+                             seconds=budget.seconds, checks=budget.checks,
                              tried=(f"{self.name} ({tried} of {len(cands)} hinges)",),
                              detail={"candidates": len(cands), "tried": tried})
 
@@ -215,12 +197,11 @@ class HingePlanner:
 
     def _candidate(self, world, part: str, cand: Candidate, deadline: float, blockers: set):
         """A path for one candidate, valid at the fine resolution, or None; and whether time ran out."""
-        fine = world.resolution / 4
         for refine in (1, 2):
             path, timed_out = self._search(world, part, cand, refine, deadline, blockers)
             if path is None:
                 return None, timed_out
-            if not _bad_segments(world, part, path, fine):
+            if check_path(world, part, path, first_only=False).valid:  # every motion, as ever
                 return path, False
         return None, False
 
@@ -230,7 +211,7 @@ class HingePlanner:
         d = np.asarray(cand.slide, dtype=np.float64)
         a = np.asarray(cand.axis, dtype=np.float64)
         c = np.asarray(cand.hinge, dtype=np.float64)
-        r = _radius(world, part, c)
+        r = radius_about(world, part, c)
         ds = world.resolution / refine
         dth = ds / r
         jmax = int(math.floor(math.radians(self.max_rotation_deg) / dth + 1e-9))

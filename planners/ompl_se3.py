@@ -74,9 +74,12 @@ import numpy as np
 
 from sp import geometry as g
 from sp.errors import PlanningError
-from sp.query import RemovalQuery, RemovalResult, Status, query_directions, refusal
+from sp.query import RemovalQuery, RemovalResult, Status
 
-__all__ = ["OmplPlanner", "PLANNERS", "planner_class", "pivot_of", "held_box", "Parametrisation", "shortcut",
+from .kit import (Budget, axis_lines, bearings, check_path, exit_direction, fine_resolution, query_directions,
+                  radius_about, refusal, shortcut, split_motion)
+
+__all__ = ["OmplPlanner", "PLANNERS", "planner_class", "pivot_of", "held_box", "Parametrisation",
            "query_seed"]
 
 log = logging.getLogger("sp")
@@ -136,27 +139,13 @@ def _reseed(ou, seed: int) -> None:
 # ------------------------------------------------------------------------------------ geometry
 
 
-def _corners(box: g.Box) -> np.ndarray:
-    lo, hi = box.lo, box.hi
-    return np.array([[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1]) for z in (lo[2], hi[2])])
-
-
 def held_box(world, name: str) -> g.Box | None:
     """Where the part is held: the union of the overlaps of its box with the boxes of the present
-    parts it touches (each widened by two tolerances), or None where it touches none."""
-    box = world.part_box(name)
+    parts it touches (:func:`planners.kit.bearings`), or None where it touches none."""
     lo, hi = None, None
-    pad = 2 * world.tolerance
-    present = world.present
-    for other in world.names:
-        if other == name or other not in present:
-            continue
-        ob_ = world.part_box(other)
-        ilo = np.maximum(box.lo, ob_.lo - pad)
-        ihi = np.minimum(box.hi, ob_.hi + pad)
-        if np.all(ihi >= ilo):
-            lo = ilo if lo is None else np.minimum(lo, ilo)
-            hi = ihi if hi is None else np.maximum(hi, ihi)
+    for _, bear in bearings(world, name):
+        lo = bear.lo if lo is None else np.minimum(lo, bear.lo)
+        hi = bear.hi if hi is None else np.maximum(hi, bear.hi)
     return None if lo is None else g.Box(lo, hi)
 
 
@@ -202,7 +191,7 @@ class Parametrisation:
     def make(world, part: str, *, margin: float, pivot: np.ndarray | None = None) -> "Parametrisation":
         box = world.part_box(part)
         pv = pivot_of(world, part) if pivot is None else np.asarray(pivot, dtype=np.float64)
-        radius = max(float(np.max(np.linalg.norm(_corners(box) - pv, axis=1))), 1e-9)
+        radius = radius_about(world, part, pv)
         m = margin * radius + 2 * world.unit + world.tolerance
         b = world.boundary
         # translations that take any point of the part (within a radius of the pivot) from beyond
@@ -427,21 +416,20 @@ class OmplPlanner:
     # ------------------------------------------------------------------ protocol
 
     def plan(self, query: RemovalQuery) -> RemovalResult:
-        t0 = time.perf_counter()
+        budget = Budget.of(query)
         world = query.world
         part = query.part
-        c0 = world.counters.checks
-        refused = refusal(self.name, query, t0)
+        refused = refusal(self.name, query, budget.t0)
         if refused is not None:
             return refused
-        deadline = time.monotonic() + query.time_left()
+        deadline = budget.deadline
         ob, og, ou = _ompl()
         blockers: set[str] = set()
         stages = self._stages(query)
         detail: dict = {"planner": self.planner, "setup": self.setup, "stages": []}
         found = None
         try:
-            for k, r, (kind, angle, axis, coarse, _), stage_deadline in self._schedule(stages, deadline):
+            for k, r, (kind, angle, axis, coarse, _), stage_deadline in self._schedule(stages, budget):
                 _reseed(ou, query_seed(query.seed, part, 1000 * (1000 * self.salt + r) + k))
                 got = self._stage(query, kind, angle, axis, stage_deadline, deadline, blockers, ob, og,
                                   coarse=coarse)
@@ -453,10 +441,9 @@ class OmplPlanner:
         finally:
             _log_level(ou)
         label = f"{self.name} ({self.planner}" + ("" if self.setup == "sp" else ", plain") + ")"
-        seconds = time.perf_counter() - t0
-        checks = world.counters.checks - c0
+        seconds, checks = budget.seconds, budget.checks
         if found is None:
-            status = Status.TIMEOUT if time.monotonic() >= deadline else Status.BLOCKED
+            status = Status.TIMEOUT if budget.left() <= 0 else Status.BLOCKED
             return RemovalResult(status, self.name, blockers=frozenset(blockers), complete=False,
                                  seconds=seconds, checks=checks, tried=(label,), detail=detail)
         path, direction = found
@@ -464,26 +451,24 @@ class OmplPlanner:
                              blockers=frozenset(blockers), complete=False, seconds=seconds,
                              checks=checks, tried=(label,), detail=detail)
 
-    def _schedule(self, stages, deadline: float):
+    def _schedule(self, stages, budget: Budget):
         """``(stage index, round, stage, deadline of this run)`` in the order the stages run (a
-        generator: each deadline is computed from the clock when the run starts)."""
+        generator: each run's budget is cut from ``budget`` when the run starts)."""
         weights = [s for *_, s in stages]
         if self.setup == "plain" or self.slice == 0:
             for k, st in enumerate(stages):
-                now = time.monotonic()
-                if now >= deadline:
+                if budget.left() <= 0:
                     return
                 share = weights[k] / sum(weights[k:])
-                yield k, 0, st, now + share * (deadline - now)
+                yield k, 0, st, budget.sub(share * budget.left()).deadline
             return
         mean = sum(weights) / len(weights)
         r = 0
         while True:
             for k, st in enumerate(stages):
-                now = time.monotonic()
-                if now >= deadline:
+                if budget.left() <= 0:
                     return
-                yield k, r, st, min(deadline, now + self.slice * (2 ** r) * weights[k] / mean)
+                yield k, r, st, budget.sub(self.slice * (2 ** r) * weights[k] / mean).deadline
             r += 1
 
     def _stages(self, query: RemovalQuery) -> list[tuple[str, float, np.ndarray | None, bool, float]]:
@@ -502,7 +487,7 @@ class OmplPlanner:
             elif st == "quick":
                 out.append(("se3", math.pi, None, True, share))
             elif st == "axes":
-                axes = _axis_lines(query.directions, 3)
+                axes = axis_lines(query.directions, 3)
                 for ax in axes:
                     out.append(("r4", math.pi, ax, False, share / len(axes)))
             else:
@@ -591,7 +576,7 @@ class OmplPlanner:
         summary["path"] = how
         if path is None:
             return None, summary
-        return (path, self._exit_direction(path)), summary
+        return (path, exit_direction(path, (0.0, 0.0, 1.0))), summary
 
     def _simplify(self, og, si, opath, sp_: _Space) -> np.ndarray:
         """OMPL's simplifier on the planner's path (a fixed number of attempts: deterministic);
@@ -610,15 +595,15 @@ class OmplPlanner:
         """The path to return (sp poses), re-validated at a quarter of the world's resolution, and
         how it was obtained (``"simplified"``, ``"planner"``, ``"repaired"``), or ``(None,
         "rejected")``."""
-        fine = world.resolution / 4
+        fine = fine_resolution(world)
         if simplified is not None:
             path = self._tidy(world, part, self._poses(world, part, sp_, simplified, fine))
-            if not _bad_segments(world, part, path, fine):
+            if check_path(world, part, path, fine, first_only=False).valid:
                 return shortcut(world, part, path, fine, deadline), "simplified"
             log.info("%s: the simplified path of %s fails the fine check; trying the planner's own path",
                      self.name, part)
         path = self._tidy(world, part, self._poses(world, part, sp_, raw, fine))
-        bad = _bad_segments(world, part, path, fine)
+        bad = check_path(world, part, path, fine, first_only=False).bad
         how = "planner"
         if bad:
             path = self._repair(world, part, sp_.par, path, bad, deadline, ob, og)
@@ -677,7 +662,7 @@ class OmplPlanner:
         """Each failing motion split at valid midpoints (a graze between the planner's samples), or
         else replaced by a short OMPL query between its ends; every piece checked by the world at
         the fine resolution. None when a motion cannot be repaired."""
-        fine = world.resolution / 4
+        fine = fine_resolution(world)
         out = [path[0]]
         bad = set(bad)
         for k in range(1, len(path)):
@@ -685,20 +670,20 @@ class OmplPlanner:
             if (k - 1) not in bad:
                 out.append(b)
                 continue
-            piece = _split(world, part, out[-1], b, fine)
+            piece = split_motion(world, part, out[-1], b, fine)
             if piece is None:
                 piece = self._reconnect(world, part, par, out[-1], b, deadline, ob, og)
             if piece is None:
                 return None
             out.extend(piece[1:])
         path = np.array(out)
-        return path if not _bad_segments(world, part, path, fine) else None
+        return path if check_path(world, part, path, fine, first_only=False).valid else None
 
     def _reconnect(self, world, part, par, a, b, deadline, ob, og):
         """A path from pose ``a`` to pose ``b`` valid at the fine resolution, or None: RRTConnect in a
         box around the two, about the world origin (so that OMPL interpolates as sp does), in R^3
         with the rotation of ``a`` when the two poses have the same rotation, else in SE(3)."""
-        fine = world.resolution / 4
+        fine = fine_resolution(world)
         if time.monotonic() >= deadline or not world.is_valid(part, b):
             return None
         reach = par.radius + float(np.linalg.norm(par.pivot))  # farthest point from the origin
@@ -710,7 +695,7 @@ class OmplPlanner:
         rng = min(self.range if self.range is not None else self.range_fraction * world.boundary.diagonal,
                   max(fine, world.segment_length(part, a, b) / 4))
         for kind in kinds:
-            limit = min(deadline, time.monotonic() + 5.0 / len(kinds))
+            limit = Budget(deadline).sub(5.0 / len(kinds)).deadline
             piece = self._reconnect_in(world, part, origin, kind, a, b, limit, ob, og, rng)
             if piece is not None:
                 return piece
@@ -718,7 +703,7 @@ class OmplPlanner:
 
     @staticmethod
     def _reconnect_in(world, part, origin, kind, a, b, limit, ob, og, rng: float | None = None):
-        fine = world.resolution / 4
+        fine = fine_resolution(world)
         sp_ = _Space(ob, origin, kind)
         ss = og.SimpleSetup(sp_.space)
         si = ss.getSpaceInformation()
@@ -743,88 +728,16 @@ class OmplPlanner:
         piece[0], piece[-1] = a, b
         out = [piece[0]]
         for p, q in zip(piece[:-1], piece[1:]):
-            sub = _split(world, part, p, q, fine)  # OMPL and the world sample motions differently
+            sub = split_motion(world, part, p, q, fine)  # OMPL and the world sample motions differently
             if sub is None:
                 return None
             out.extend(sub[1:])
         return np.array(out)
 
-    @staticmethod
-    def _exit_direction(path) -> np.ndarray:
-        """The direction of the final move (unit), the robot's approach."""
-        d = path[-1][:3] - path[-2][:3]
-        n = float(np.linalg.norm(d))
-        return d / n if n > 0 else np.array([0.0, 0.0, 1.0])
-
 
 def _setter(key: str) -> str:
     """The OMPL setter of a setting: ``goal_bias`` -> ``setGoalBias``."""
     return "set" + "".join(w[:1].upper() + w[1:] for w in str(key).split("_"))
-
-
-def _axis_lines(directions, n: int) -> list[np.ndarray]:
-    """The first ``n`` distinct lines among ``directions`` (a direction and its opposite are one
-    line), completed by the world axes."""
-    out: list[np.ndarray] = []
-    for d in list(directions) + [np.eye(3)[k] for k in range(3)]:
-        u = g.unit(d)
-        if all(abs(float(np.dot(u, o))) < 0.99 for o in out):  # lines within 8 degrees are one
-            out.append(u + 0.0)
-        if len(out) >= n:
-            break
-    return out
-
-
-def _split(world, part, a, b, resolution: float, depth: int = 10):
-    """The motion ``a`` -> ``b`` as poses whose motions all pass the world's check at
-    ``resolution``, made by inserting midpoints (valid ones only); None when a midpoint is invalid
-    (a real obstacle, not a graze between samples)."""
-    if world.check_motion(part, a, b, resolution=resolution).valid:
-        return np.array([a, b])
-    if depth <= 0:
-        return None
-    mid = g.interpolate(a, b, 0.5)
-    if not world.is_valid(part, mid):
-        return None
-    left = _split(world, part, a, mid, resolution, depth - 1)
-    if left is None:
-        return None
-    right = _split(world, part, mid, b, resolution, depth - 1)
-    if right is None:
-        return None
-    return np.vstack([left, right[1:]])
-
-
-def _bad_segments(world, part, path, resolution) -> list[int]:
-    """Indices of the motions of ``path`` that fail the world's motion check at ``resolution``."""
-    bad = []
-    for k, (a, b) in enumerate(zip(path[:-1], path[1:])):
-        if not world.check_motion(part, a, b, resolution=resolution).valid:
-            bad.append(k)
-    return bad
-
-
-def shortcut(world, part, path, resolution: float, deadline: float | None = None) -> np.ndarray:
-    """Greedy shortcuts checked by the world at ``resolution``: from each kept pose, the farthest
-    later pose it reaches in one valid motion (found by halving the jump; deterministic). The ends
-    are kept; every motion of the result has been checked."""
-    path = np.asarray(path, dtype=np.float64)
-    if len(path) <= 2:
-        return path
-    out = [path[0]]
-    i, n = 0, len(path)
-    while i < n - 1:
-        j = n - 1
-        while j > i + 1:
-            if deadline is not None and time.monotonic() > deadline:
-                j = i + 1
-                break
-            if world.check_motion(part, path[i], path[j], resolution=resolution).valid:
-                break
-            j = i + 1 + (j - i - 1) // 2
-        out.append(path[j])
-        i = j
-    return np.array(out)
 
 
 # ------------------------------------------------------------------------------------ registry

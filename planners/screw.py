@@ -57,7 +57,9 @@ import numpy as np
 
 from sp import geometry as g
 from sp.errors import PlanningError
-from sp.query import RemovalQuery, RemovalResult, Status, refusal
+from sp.query import RemovalQuery, RemovalResult, Status
+
+from .kit import Budget, exit_direction, fine_resolution, refusal, straight_exit
 
 __all__ = ["ScrewPlanner", "Screw", "fit_screw", "screw_pose", "contact_points", "helix_score",
            "refine_screw"]
@@ -345,14 +347,13 @@ class ScrewPlanner:
     # ------------------------------------------------------------------ protocol
 
     def plan(self, query: RemovalQuery) -> RemovalResult:
-        t0 = time.perf_counter()
+        budget = Budget.of(query, self.max_seconds)
         world = query.world
         part = query.part
-        c0 = world.counters.checks
-        refused = refusal(self.name, query, t0)
+        refused = refusal(self.name, query, budget.t0)
         if refused is not None:
             return refused
-        deadline = time.monotonic() + min(query.time_left(), self.max_seconds)
+        deadline = budget.deadline
         blockers: set[str] = set()
         tried: list[str] = []
         state = {"timed_out": False, "screws": 0}
@@ -360,21 +361,19 @@ class ScrewPlanner:
         def result(path, screw: Screw | None, sense: int, turned: float):
             detail = {"screws": state["screws"], "fitted": state.get("fitted", [])}
             if path is not None:
-                d = path[-1][:3] - path[-2][:3]
-                nd = float(np.linalg.norm(d))
                 detail.update({"axis": [float(x) for x in screw.axis],
                                "point": [float(x) for x in _closest_point(screw.axis, screw.point)],
                                "lead": float(screw.lead), "pitch": float(screw.pitch), "hand": screw.hand,
                                "source": screw.source, "turns": round(turned / (2 * math.pi), 4),
                                "sense": sense})
                 return RemovalResult(Status.FOUND, self.name, path=path,
-                                     direction=d / nd if nd > 0 else np.asarray(screw.axis),
+                                     direction=exit_direction(path, screw.axis),
                                      blockers=frozenset(blockers), complete=False,
-                                     seconds=time.perf_counter() - t0, checks=world.counters.checks - c0,
+                                     seconds=budget.seconds, checks=budget.checks,
                                      tried=tuple(tried), detail=detail)
             status = Status.TIMEOUT if state["timed_out"] else Status.BLOCKED
             return RemovalResult(status, self.name, blockers=frozenset(blockers), complete=False,
-                                 seconds=time.perf_counter() - t0, checks=world.counters.checks - c0,
+                                 seconds=budget.seconds, checks=budget.checks,
                                  tried=tuple(tried), detail=detail)
 
         def attempt(s: Screw, label: str):
@@ -382,7 +381,7 @@ class ScrewPlanner:
             tried.append(f"{self.name} {label} (pitch {s.pitch:.4g}, {s.hand})")
             state["screws"] += 1
             for sense in (1, -1):
-                if time.monotonic() > deadline:
+                if budget.expired():
                     state["timed_out"] = True
                     return None
                 path, turned, _ = self._follow(world, part, s, sense, deadline, blockers, state)
@@ -413,12 +412,12 @@ class ScrewPlanner:
         if not self.scan:
             return result(None, None, 0, 0.0)
         # 3: scanned leads on candidate axes (a bounded fallback)
-        deadline = min(deadline, time.monotonic() + self.scan_seconds)
+        scan = budget.sub(self.scan_seconds)
         for axis_s in self._axes(world, part, query, fitted):
-            got = self._scan(world, part, axis_s, deadline, blockers, state, tried)
+            got = self._scan(world, part, axis_s, scan.deadline, blockers, state, tried)
             if got is not None:
                 return result(*got)
-            if state["timed_out"] or time.monotonic() > deadline:
+            if state["timed_out"] or scan.expired():
                 state["timed_out"] = True
                 break
         return result(None, None, 0, 0.0)
@@ -540,7 +539,7 @@ class ScrewPlanner:
         """Turn along ``s`` in ``sense`` until a straight exit along the axis is free.
 
         Returns ``(path or None, angle turned validly, checks)``."""
-        fine = world.resolution / 4
+        fine = fine_resolution(world)
         axis = np.asarray(s.axis, dtype=np.float64)
         c = np.asarray(s.point, dtype=np.float64)
         # the step: the chord of the translation's circle (radius: the axis' distance from the
@@ -577,14 +576,7 @@ class ScrewPlanner:
 
     def _exit(self, world, part: str, pose, direction, fine: float):
         """The pose straight out along ``direction`` from ``pose`` when that move is free, else None."""
-        dist = world.exit_distance(part, direction, pose)
-        end = np.array(pose, dtype=np.float64)
-        end[:3] = end[:3] + dist * direction
-        if not world.outside_boundary(part, end):
-            return None
-        if world.check_motion(part, pose, end, resolution=fine).valid:
-            return end
-        return None
+        return straight_exit(world, part, pose, direction, fine, must_leave=True)
 
 
 class _Found(Exception):

@@ -25,15 +25,23 @@ __all__ = ["load", "save", "plan", "check", "Assembly", "Part", "Plan", "SpError
            "PlanError", "PlanningError"]
 
 
-# ``sp.plan`` is both the module sp/plan.py (Plan, Step, check) and callable as the planner:
-# ``sp.plan(assembly, ...)`` runs :func:`sp.search.plan` (see the module's ``__call__``).
+# ``sp.plan`` is both the module sp/plan.py (Plan, Step, Unresolved) and callable as the planner:
+# ``sp.plan(assembly, ...)`` runs :func:`sp.search.plan`. ``sp.check`` is the module sp/check.py and,
+# called, :func:`sp.check.check`. (A function of the same name would be replaced by the submodule
+# as soon as anything imports it.)
+import types as _types  # noqa: E402
+
+from . import check as check  # noqa: E402
 from . import plan as plan  # noqa: E402
 
 
-def check(assembly, plan, **options):
-    """Re-validate ``plan`` against ``assembly`` independently; see :func:`sp.plan.check`."""
-    from .plan import check as _check
-    return _check(assembly, plan, **options)
+class _PlanModule(_types.ModuleType):
+    def __call__(self, assembly, **options):
+        """Plan ``assembly``; see :func:`sp.search.plan`."""
+        from .search import plan as run
+        return run(assembly, **options)
 
+
+plan.__class__ = _PlanModule
 
 from .plan import Plan as Plan  # noqa: E402

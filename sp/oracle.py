@@ -2,20 +2,23 @@
 
 ``sp check --oracle exact`` re-validates a plan with a method that shares nothing with the collision
 world of :mod:`sp.world` (FCL over eroded meshes, bisection of motions at a resolution from the
-parts' sizes). This module imports nothing from :mod:`sp.world` or :mod:`planners`, and from
-:mod:`sp.mesh` only the tessellation of CSG trees (see *Geometry*). Everything that decides
-validity is written here: the pose interpolation, the sampling density, the overlap measure, the
-contact rule, the boundary and the bookkeeping of which parts are present.
+parts' sizes). This module imports nothing from :mod:`sp.world`, :mod:`sp.mesh` or :mod:`planners`:
+of sp, only :mod:`sp.errors` and its own mesher :mod:`sp.oracle_solids` (which imports only
+:mod:`sp.errors` and :mod:`sp.model`). Everything that decides validity is written here: the
+pose interpolation, the sampling density, the overlap measure, the contact rule, the boundary and
+the bookkeeping of which parts are present.
 
 Geometry
     Mesh parts (``.obj`` folders, manifests, ATA) are taken as :mod:`sp.formats` loaded them (the
     loader repairs what is not closed as stored: duplicate vertices merged, slivers dropped, holes
     filled, sheets touching along an edge kept apart) and turned into manifold3d solids here; a
     mesh that manifold3d still refuses is merged once more by manifold3d's own ``Mesh.merge`` and
-    refused with an error naming the part if that fails too. CSG parts have no mesher outside
-    :mod:`sp.mesh`, so their *nominal* meshes (no erosion: material inscribed in its true shape,
-    cavities circumscribed, chords within ``tolerance / 8``) come from ``sp.mesh.part_manifold``.
-    Nothing else of :mod:`sp.mesh` is used: not its erosion, not its contact rule.
+    refused with an error naming the part if that fails too. CSG parts are meshed by the oracle's
+    own mesher, :mod:`sp.oracle_solids`, written apart from :mod:`sp.mesh` from manifold3d's
+    primitives and operations: their *nominal* meshes (no erosion; vertices on the true curves and
+    surfaces, so material inscribed where its surface is convex, cavities circumscribed where that
+    is simple; chords within ``tolerance / 8``). Nothing of :mod:`sp.mesh` is used: not its
+    tessellation, not its erosion, not its contact rule.
 
 Overlap measure
     At a pose, for the moving part ``A`` and a present part ``B``, the exact intersection
@@ -63,6 +66,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .errors import PlanningError, SceneError
+from .oracle_solids import part_solid
 
 __all__ = ["OracleReport", "Overlap", "check_exact", "interpolate", "quat_rotation",
            "DEFAULT_STEP_FRACTION", "MAX_SAMPLES"]
@@ -155,11 +159,9 @@ def _solid_of_mesh(mf, name: str, vertices, faces, source):
 
 
 def _solid_of_tree(part, tol: float):
-    """The nominal (un-eroded) solid of a CSG part: sp.mesh's tessellation, nothing else of it."""
-    import math as _m
-
-    from .mesh import Tessellation, part_manifold  # the only mesher of CSG trees (see the docstring)
-    return part_manifold(part, erosion=0.0, tess=Tessellation(chord_rel=_m.inf, chord_abs=tol / 8))
+    """The nominal (un-eroded) solid of a CSG part, chords within ``tol / 8``: the oracle's own
+    mesher (:mod:`sp.oracle_solids`), not sp.mesh's."""
+    return part_solid(part, tol / 8)
 
 
 @dataclass

@@ -7,7 +7,9 @@ raise for an unsolvable query and never touch the search's state; they see the w
 its validity interface.
 
 Planners are found through the ``sp.planners`` entry-point group (see :func:`load_planners`), so
-that :mod:`sp.search` never imports the ``planners`` package by name.
+that :mod:`sp.search` never imports the ``planners`` package by name. What every planner needs
+besides this protocol (a time budget, the refusals, motion validation of a path, shortcuts) is in
+:mod:`planners.kit`; ``docs/example_planner.py`` shows a whole planner.
 """
 
 from __future__ import annotations
@@ -21,7 +23,7 @@ import numpy as np
 
 from .errors import PlanningError
 
-__all__ = ["Status", "RemovalQuery", "RemovalResult", "RemovalPlanner", "load_planners", "query_directions",
+__all__ = ["Status", "RemovalQuery", "RemovalResult", "RemovalPlanner", "load_planners",
            "available_planners", "DEFAULT_CHAIN", "DEFAULT_QUERY_TIME_LIMIT", "DEFAULT_PLAN_TIME_LIMIT",
            "SAMPLING_COST"]
 
@@ -110,36 +112,6 @@ class RemovalPlanner(Protocol):
     """Relative cost; the search tries cheaper planners first."""
 
     def plan(self, query: RemovalQuery) -> RemovalResult: ...
-
-
-def refusal(name: str, query: "RemovalQuery", t0: float) -> "RemovalResult | None":
-    """The answer of a single-part planner that cannot take this query, or None: a group of parts
-    (they move straight only), or a part that collides at its assembled pose (``INVALID_START``
-    with the parts it hits). ``t0``: the planner's ``time.perf_counter()`` at the start."""
-    from . import geometry as g
-    if not isinstance(query.part, str):
-        return RemovalResult(Status.BLOCKED, name, seconds=time.perf_counter() - t0,
-                             tried=(f"{name} (groups move straight only)",))
-    hits = query.world.collisions(query.part, g.IDENTITY)
-    if hits:
-        return RemovalResult(Status.INVALID_START, name, blockers=hits, complete=True,
-                             seconds=time.perf_counter() - t0, checks=1, tried=("start pose",))
-    return None
-
-
-def query_directions(query: "RemovalQuery", *, world_axes: bool = True, limit: int | None = None) -> list:
-    """The query's directions as unit vectors, best first, then (``world_axes``) the six world
-    axis directions, without repeats; at most ``limit``."""
-    from . import geometry as g
-    cands = list(query.directions)
-    if world_axes:
-        cands += [s * e for e in np.eye(3) for s in (1.0, -1.0)]
-    out: list = []
-    for d in cands:
-        u = g.unit(d)
-        if all(float(np.dot(u, o)) < 1 - 1e-9 for o in out):
-            out.append(u + 0.0)
-    return out[:limit] if limit is not None else out
 
 
 def available_planners() -> dict[str, object]:

@@ -9,7 +9,7 @@ import pytest
 from sp import geometry as g
 from sp.errors import PlanningError
 from sp.formats import load
-from sp.plan import check
+from sp.check import check
 from sp.query import RemovalQuery, Status, load_planners
 from sp.search import plan
 from sp.world import World

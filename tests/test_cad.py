@@ -62,7 +62,7 @@ def _xcaf_step(path: Path, top_name: str, products: dict, instances: list, *, un
     from OCP.gp import gp_Trsf, gp_Vec
 
     doc = TDocStd_Document(TCollection_ExtendedString("XmlOcaf"))
-    XCAFDoc_DocumentTool.SetLengthUnit_s(doc, occ._MM_OF_UNIT[units] / 1000)
+    XCAFDoc_DocumentTool.SetLengthUnit_s(doc, occ.MM_OF_UNIT[units] / 1000)
     st = XCAFDoc_DocumentTool.ShapeTool_s(doc.Main())
     ct = XCAFDoc_DocumentTool.ColorTool_s(doc.Main())
     top = st.NewShape()
@@ -89,10 +89,10 @@ def _xcaf_step(path: Path, top_name: str, products: dict, instances: list, *, un
         st.AddComponent(top, lab, TopLoc_Location())
     st.UpdateAssemblies()
     w = STEPCAFControl_Writer()
-    Interface_Static.SetCVal_s("write.step.unit", occ._STEP_UNIT_NAME[units])
+    Interface_Static.SetCVal_s("write.step.unit", occ.STEP_UNIT_NAME[units])
     w.SetNameMode(True)
     w.SetColorMode(True)
-    w.ChangeWriter().Model().SetWriteLengthUnit(occ._MM_OF_UNIT[units])
+    w.ChangeWriter().Model().SetWriteLengthUnit(occ.MM_OF_UNIT[units])
     assert w.Transfer(doc, STEPControl_AsIs)
     path.parent.mkdir(parents=True, exist_ok=True)
     w.Write(str(path))
@@ -160,7 +160,7 @@ def pin_bracket(path: Path) -> Path:
 def test_without_the_extra_a_step_file_says_what_to_install(tmp_path, monkeypatch):
     f = tmp_path / "part.step"
     f.write_text("ISO-10303-21;\nEND-ISO-10303-21;\n")
-    monkeypatch.setattr(occ, "available", lambda: False)
+    monkeypatch.setattr(occ.kernel, "available", lambda: False)
     with pytest.raises(SceneError) as e:
         sp.load(f)
     msg = str(e.value)
@@ -190,14 +190,14 @@ def test_without_the_extra_the_cli_prints_one_line(tmp_path):
 
 def test_without_the_extra_brep_iges_keeps_the_old_error_and_adds_the_hint(monkeypatch):
     need_shared()
-    monkeypatch.setattr(occ, "available", lambda: False)
+    monkeypatch.setattr(occ.kernel, "available", lambda: False)
     with pytest.raises(IgesError, match=r"manifold solid B-rep object \(186\)") as e:
         iges.read(IGES / "OCC8842_cone_Ideas.igs")
     assert "pip install 'sp-planner[cad]'" in str(e.value)
 
 
 def test_writing_step_without_the_extra_says_what_to_install(tmp_path, monkeypatch):
-    monkeypatch.setattr(occ, "available", lambda: False)
+    monkeypatch.setattr(occ.kernel, "available", lambda: False)
     with pytest.raises(SceneError, match=r"pip install 'sp-planner\[cad\]'"):
         sp.save(sp.load(SCENES / "blocks_model.sp"), tmp_path / "b.step")
 
@@ -208,12 +208,12 @@ def test_writing_step_without_the_extra_says_what_to_install(tmp_path, monkeypat
 def _occ_solids(path):
     """What OpenCASCADE itself reports of a file: its solids and their volumes (BRepGProp)."""
     from OCP.IGESControl import IGESControl_Reader
-    occ._silence()
+    occ.silence()
     r = IGESControl_Reader()
     r.ReadFile(str(path))
     r.TransferRoots()
     shape = r.OneShape()
-    solids = occ._solids(shape)
+    solids = occ.solids_of(shape)
     return solids, shape
 
 
@@ -268,7 +268,7 @@ def test_catia_trimmed_surfaces_are_sewn_into_a_solid():
 
 def test_without_the_extra_surfaces_keep_the_old_error_and_add_the_hint(monkeypatch):
     need_shared()
-    monkeypatch.setattr(occ, "available", lambda: False)
+    monkeypatch.setattr(occ.kernel, "available", lambda: False)
     with pytest.raises(IgesError, match="no solids.*144 trimmed surface") as e:
         iges.read(IGES / "OCC8842_cylinder_CATIA.igs")
     assert "pip install 'sp-planner[cad]'" in str(e.value)

@@ -10,7 +10,7 @@ import pytest
 
 import sp
 from sp import geometry as g
-from sp.plan import check
+from sp.check import check
 from sp.query import Status
 from sp.search import plan
 from sp.world import World

@@ -1,4 +1,4 @@
-"""sp/geometry.py: poses, plane frames, moving trees (``transformed``), envelopes (the seed's
+"""sp/geometry/: poses, plane frames, moving trees (``transformed``), envelopes (the seed's
 rules) and principal axes (the seed's ordering)."""
 
 from __future__ import annotations

@@ -4,7 +4,7 @@
   on closed bars, which cannot come apart; bolted grids) and the example scenes, with planner
   chains that include ``follow``, ``axis-path`` and OMPL planners under a short time limit, for disassembly,
   assembly and repair: the plan that ``sp.search.plan(..., check=True)`` returns passes
-  :func:`sp.plan.check`, and so does the plan read back from the JSON it writes.
+  :func:`sp.check.check`, and so does the plan read back from the JSON it writes.
 - The same through the command for a few scenes: ``sp plan`` then ``sp check`` exits 0.
 - ``sp plan`` runs the check itself and refuses to write a plan that fails it.
 """
@@ -24,7 +24,8 @@ from hypothesis import strategies as st  # noqa: E402
 import sp  # noqa: E402
 from sp import generators as G  # noqa: E402
 from sp.formats import kr  # noqa: E402
-from sp.plan import Plan, check  # noqa: E402
+from sp.check import check  # noqa: E402
+from sp.plan import Plan  # noqa: E402
 from sp.search import plan  # noqa: E402
 
 from conftest import REPO, SCENES, run_main  # noqa: E402

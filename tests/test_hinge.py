@@ -9,7 +9,7 @@ import pytest
 
 import sp
 from sp.errors import PlanningError
-from sp.plan import check
+from sp.check import check
 from sp.query import Status, load_planners
 from sp.search import plan
 from sp.world import World
@@ -17,7 +17,7 @@ from sp.world import World
 import fcl  # noqa: F401 (a dependency: missing, it fails)
 
 from planners.hinge import HingePlanner, candidates  # noqa: E402
-from planners.ompl_se3 import _bad_segments  # noqa: E402
+from planners.kit import check_path  # noqa: E402
 
 from conftest import needs_shared, removal_query  # noqa: E402
 
@@ -63,7 +63,7 @@ def test_the_key_turns_about_its_stem_and_leaves(key_world):
     assert r.detail["screw"] and r.detail["max_rotation_deg"] > 60     # the crossbar turned
     assert np.allclose(r.path[0], [0, 0, 0, 1, 0, 0, 0])
     assert w.outside_boundary("key_1", r.path[-1])
-    assert _bad_segments(w, "key_1", r.path, w.resolution / 4) == []
+    assert check_path(w, "key_1", r.path, w.resolution / 4, first_only=False).bad == ()
     # deterministic: the same query gives the same path
     again = HingePlanner().plan(removal_query(w, "key_1", seed=7))
     assert np.array_equal(again.path, r.path)
@@ -123,7 +123,7 @@ def test_ata_11356_slides_and_swings_about_the_end_of_its_pin(tmp_path):
     pin = w.part_box("0")
     assert abs(r.detail["hinge"][1] - w.part_box("1").lo[1]) < 0.1      # near the -y end
     assert pin.lo[0] < r.detail["hinge"][0] < pin.hi[0]
-    assert _bad_segments(w, "1", r.path, w.resolution / 4) == []
+    assert check_path(w, "1", r.path, w.resolution / 4, first_only=False).bad == ()
     result = plan(asm, planners=("straight", "hinge"), time_limit=60, tolerance=0.006, check=True)
     assert result.complete and result.steps[0].planner == "hinge"
     assert check(asm, result).ok

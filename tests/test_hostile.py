@@ -172,12 +172,12 @@ def test_a_union_chain_takes_each_operand_once():
     node = s
     for _ in range(5_000):
         node = mm.Union(s, node)
-    assert mesh._operands(node) == ("add", None, [s])
+    assert mesh.operands(node) == ("add", None, [s])
     assert mesh.solid_manifold(node).volume() == pytest.approx(1.0)
     node = s
     for _ in range(60):
         node = mm.Intersection(node, node)
-    assert mesh._operands(node) == ("intersect", None, [s])
+    assert mesh.operands(node) == ("intersect", None, [s])
     assert mesh.tree_depth(node) == 60 and len(mm.primitives(node)) == 1
     assert mesh.solid_manifold(node).volume() == pytest.approx(1.0)
 
@@ -259,19 +259,19 @@ def test_a_polygon_of_many_edges_is_planned_in_bounded_memory(tmp_path):
 
 
 def _pairs_tested(pts) -> int:
-    from sp import geometry as g
+    from sp.geometry import polygons as g  # the module whose edges_conflict the check calls
     calls = [0]
-    real = g._edges_conflict
+    real = g.edges_conflict
 
     def counting(*a):
         calls[0] += 1
         return real(*a)
 
-    g._edges_conflict = counting
+    g.edges_conflict = counting
     try:
         assert g.polygon_self_intersection(np.array(pts, dtype=float)) is None
     finally:
-        g._edges_conflict = real
+        g.edges_conflict = real
     return calls[0]
 
 

@@ -728,7 +728,7 @@ def test_opencascade_reads_our_curves_where_we_do(tmp_path):
                        (3.0, 2.0, 3.0), (1.0, 3.0, 3.0)), None),
               (m.Conic("ellipse", (2.0, 1.0, 3.0, 0.0, 0.0, -5.0), (0.0, 0.0, 0.0), (0.3, -0.4, 0.866)),
                None)]
-    w = W._Writer()
+    w = W.Writer()
     for cv, ctx in curves:
         w.curve(cv, ctx)
     for e in w.ents:
@@ -856,7 +856,7 @@ def test_real_occt_brep_files_name_entity_186(name, monkeypatch):
     (with OpenCASCADE they are read: tests/test_cad.py)."""
     need_shared()
     from sp.formats import occ
-    monkeypatch.setattr(occ, "available", lambda: False)
+    monkeypatch.setattr(occ.kernel, "available", lambda: False)
     with pytest.raises(SceneError, match=r"manifold solid B-rep object \(186\)") as e:
         iges.read(SHARED / "occt" / name)
     assert "cannot be read" in str(e.value) and e.value.entity.startswith("DE ")
@@ -867,7 +867,7 @@ def test_real_occt_brep_files_name_entity_186(name, monkeypatch):
 def test_real_catia_surface_file_says_what_it_holds(monkeypatch):
     need_shared()
     from sp.formats import occ
-    monkeypatch.setattr(occ, "available", lambda: False)  # without the extra sp[cad]
+    monkeypatch.setattr(occ.kernel, "available", lambda: False)  # without the extra sp[cad]
     with pytest.raises(IgesError, match="no solids.*144 trimmed surface"):
         iges.read(SHARED / "occt/OCC8842_cylinder_CATIA.igs")
 

@@ -1,4 +1,4 @@
-"""The `.sp` reader and writer (sp/formats/kr.py) against the format's spec (sp-format.md).
+"""The `.sp` reader and writer (sp/formats/kr/) against the format's spec (sp-format.md).
 
 - round trips: read, write, read gives an equal model; write, read, write gives the same bytes;
   for every scene and test file, every entity kind, and random models (hypothesis);
@@ -359,7 +359,7 @@ def test_entity_details_are_read():
 # ------------------------------------------------------------------------------------- random models
 
 
-_NAME = st.from_regex(r"[a-z][a-z0-9_]{0,7}", fullmatch=True).filter(lambda s: s not in kr._RESERVED)
+_NAME = st.from_regex(r"[a-z][a-z0-9_]{0,7}", fullmatch=True).filter(lambda s: s not in kr.RESERVED)
 _ATOM = st.from_regex(r"[a-z][A-Za-z0-9_]{0,7}", fullmatch=True)
 _COORD = st.floats(-100, 100, allow_nan=False, allow_infinity=False)
 _SIZE = st.floats(0.01, 50, allow_nan=False, allow_infinity=False)

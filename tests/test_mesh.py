@@ -1,4 +1,4 @@
-"""CSG trees to meshes (sp/mesh.py): closed meshes, analytic volumes, the tessellation policy
+"""CSG trees to meshes (sp/mesh/): closed meshes, analytic volumes, the tessellation policy
 (DESIGN.md, "Contact": a solid's mesh stays inside the true solid, a cavity's mesh contains the true
 cavity), erosion, and the seed's blocks model."""
 

@@ -16,7 +16,7 @@ import pytest
 from sp import geometry as g
 from sp.errors import PlanningError
 from sp.formats import load
-from sp.plan import check
+from sp.check import check
 from sp.query import Status, available_planners, load_planners
 from sp.search import plan
 from sp.world import World
@@ -27,7 +27,8 @@ import ompl  # noqa: F401 (a dependency: missing, it fails)
 import fcl  # noqa: F401 (a dependency: missing, it fails)
 
 from planners import ompl_se3  # noqa: E402
-from planners.ompl_se3 import OmplPlanner, Parametrisation, _Space, shortcut  # noqa: E402
+from planners.kit import shortcut  # noqa: E402
+from planners.ompl_se3 import OmplPlanner, Parametrisation, _Space  # noqa: E402
 
 OMPL_NAMES = ["ompl-se3", "ompl-r3", "rrt", "rrtconnect", "rrtstar", "informedrrtstar", "sorrtstar",
               "aorrtc", "bitstar", "fmt", "bfmt", "kpiece1", "bkpiece1", "lbkpiece1"]

@@ -182,17 +182,17 @@ def test_open_surface_is_not_eroded_and_closed_shells_are():
 def test_shrink_along_normals_is_sane_on_surfaces():
     """No NaN: vertices of zero-area faces and of faces whose normals cancel (a sheet given from
     both sides) stay; a boundary vertex of an open sheet moves by exactly d along its normal."""
-    from sp.mesh import _shrink_along_normals
+    from sp.mesh import shrink_along_normals
     v = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0], [1, 1, 0], [5, 5, 5], [5, 5, 5]], float)
     sheet = np.array([[0, 1, 2], [1, 3, 2]])
-    out = _shrink_along_normals(v, sheet, 0.1)
+    out = shrink_along_normals(v, sheet, 0.1)
     assert np.allclose(out[:4], v[:4] - [0, 0, 0.1]) and np.allclose(out[4:], v[4:])
     both = np.vstack([sheet, sheet[:, ::-1]])
-    assert np.array_equal(_shrink_along_normals(v, both, 0.1), v)
+    assert np.array_equal(shrink_along_normals(v, both, 0.1), v)
     degenerate = np.vstack([sheet, [[4, 5, 4]]])  # a zero-area face
-    out = _shrink_along_normals(v, degenerate, 0.1)
+    out = shrink_along_normals(v, degenerate, 0.1)
     assert np.all(np.isfinite(out)) and np.allclose(out[4:], v[4:])
-    assert np.array_equal(_shrink_along_normals(v, sheet, 0.0), v)
+    assert np.array_equal(shrink_along_normals(v, sheet, 0.0), v)
 
 
 # ------------------------------------------------------------------------------------ sp plan / check

@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import ast
 import importlib.util
+import inspect
 import math
 from dataclasses import replace
 from pathlib import Path
@@ -18,7 +19,8 @@ from sp import geometry as g
 from sp import oracle as eo
 from sp.cli import main
 from sp.model import Assembly, MeshData, Part
-from sp.plan import Plan, Step, check
+from sp.check import check
+from sp.plan import Plan, Step
 
 ROOT = Path(__file__).resolve().parent.parent
 
@@ -28,6 +30,15 @@ def _bench():
     mod = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(mod)
     return mod
+
+
+def _tamper(name, plan, asm):
+    """A tamper of benchmarks/oracle.py applied: ``fn(plan, asm)`` (``fn(plan, names[, asm])`` in
+    its earlier form)."""
+    fn = _bench().TAMPERS[name]
+    if list(inspect.signature(fn).parameters)[1:] == ["asm"]:
+        return fn(plan, asm)
+    return fn(plan, asm.names, asm) if name == "push" else fn(plan, asm.names)
 
 
 def _box(lo, hi) -> MeshData:
@@ -67,20 +78,20 @@ def _both(asm, plan):
 
 
 def test_imports_nothing_of_the_world_the_mesh_or_the_planners():
-    tree = ast.parse((ROOT / "sp" / "oracle.py").read_text())
-    imported = set()
-    for node in ast.walk(tree):
-        if isinstance(node, ast.ImportFrom):
-            imported.add(("." * node.level) + (node.module or ""))
-            imported.update(f"{'.' * node.level}{node.module or ''}.{a.name}" for a in node.names)
-        elif isinstance(node, ast.Import):
-            imported.update(a.name for a in node.names)
-    for bad in ("sp.world", ".world", "planners", "sp.search", ".search"):
-        assert not any(m == bad or m.startswith(bad + ".") for m in imported), (bad, imported)
-    # sp.mesh: only its tessellation of CSG trees (nominal, no erosion)
-    mesh_names = {m for m in imported if m.startswith(".mesh.")}
-    assert mesh_names <= {".mesh.Tessellation", ".mesh.part_manifold"}, mesh_names
-    assert "erosion=0.0" in (ROOT / "sp" / "oracle.py").read_text()
+    for module in ("oracle.py", "oracle_solids.py"):
+        tree = ast.parse((ROOT / "sp" / module).read_text())
+        imported = set()
+        for node in ast.walk(tree):
+            if isinstance(node, ast.ImportFrom):
+                imported.add(("." * node.level) + (node.module or ""))
+                imported.update(f"{'.' * node.level}{node.module or ''}.{a.name}" for a in node.names)
+            elif isinstance(node, ast.Import):
+                imported.update(a.name for a in node.names)
+        for bad in ("sp.world", ".world", "sp.mesh", ".mesh", "planners", "sp.search", ".search",
+                    "sp.geometry", ".geometry"):
+            assert not any(m == bad or m.startswith(bad + ".") for m in imported), (module, bad, imported)
+    # CSG parts are meshed by the oracle's own mesher
+    assert "part_solid(part, tol / 8)" in (ROOT / "sp" / "oracle.py").read_text()
 
 
 def test_interpolation_is_the_plan_formats_rule():
@@ -237,8 +248,7 @@ def test_valid_plans_accepted_by_both(l_slot, rotation_key):
 @pytest.mark.parametrize("tamper", ["shortcut", "quat-order", "swap", "push"])
 def test_each_tamper_rejected_by_both_on_the_l_slot(l_slot, tamper):
     asm, plan = l_slot
-    fn = _bench().TAMPERS[tamper]
-    bad, what = fn(plan, asm.names, asm) if tamper == "push" else fn(plan, asm.names)
+    bad, what = _tamper(tamper, plan, asm)
     assert bad is not None, what
     w, e = check(asm, bad), eo.check_exact(asm, bad)
     assert not w.ok and not e.ok, (what, w.problems, e.problems)
@@ -247,8 +257,7 @@ def test_each_tamper_rejected_by_both_on_the_l_slot(l_slot, tamper):
 @pytest.mark.parametrize("tamper", ["quat-order", "wrong-hand", "push"])
 def test_turning_tampers_rejected_by_both_on_the_rotation_key(rotation_key, tamper):
     asm, plan = rotation_key
-    fn = _bench().TAMPERS[tamper]
-    bad, what = fn(plan, asm.names, asm) if tamper == "push" else fn(plan, asm.names)
+    bad, what = _tamper(tamper, plan, asm)
     assert bad is not None, what
     e = eo.check_exact(asm, bad)
     assert not check(asm, bad).ok and not e.ok, (what, e.problems)
@@ -270,7 +279,7 @@ def test_cli_oracle_both_exit_codes(tmp_path, l_slot, capsys):
     asm, plan = l_slot
     scene = str(ROOT / "scenes" / "l_slot.sp")
     good = _write(tmp_path, plan, "good.json")
-    bad_plan, _ = _bench().TAMPERS["push"](plan, asm.names, asm)
+    bad_plan, _ = _tamper("push", plan, asm)
     bad = _write(tmp_path, bad_plan, "bad.json")
     assert main(["check", scene, good, "--oracle", "both"]) == 0
     err = capsys.readouterr().err

@@ -15,7 +15,8 @@ import sp
 from sp import geometry as g
 from sp.errors import PlanError
 from sp.formats import kr
-from sp.plan import Plan, Step, check
+from sp.check import check
+from sp.plan import Plan, Step
 from sp.search import plan
 
 from conftest import SCENES
@@ -259,7 +260,7 @@ def test_assembly_text_has_the_layout_of_appendix_c():
 
 
 def test_seed_number_form():
-    from sp.plan import _seed_num
+    from sp.formats.appendix_c import seed_number as _seed_num
     assert _seed_num(5.25) == "0.525E+01"
     assert _seed_num(-5.25) == "-(0.525E+01)"
     assert _seed_num(0.0) == "0.00E+00"

@@ -456,7 +456,7 @@ def test_check_rejects_a_jump_between_poses():
     T = robot.flange(q[-1:])
     seeds = reach.random_configurations(robot, 64, 3)
     r = reach.solve_ik(robot, np.repeat(T, 64, axis=0), seeds)
-    other = [x for x, c in zip(r.q, r.converged) if c and np.max(np.abs(__import__("sp.robot.reach", fromlist=["_wrap"])._wrap(x - q[-1]))) > 0.5]
+    other = [x for x, c in zip(r.q, r.converged) if c and np.max(np.abs(__import__("sp.robot.ik", fromlist=["_wrap"])._wrap(x - q[-1]))) > 0.5]
     assert other
     rec["joints"][-1] = [float(v) for v in other[0]]
     msgs = _problems(0, rec)

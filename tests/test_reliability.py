@@ -43,7 +43,8 @@ from sp import geometry as g  # noqa: E402
 from sp import model as m  # noqa: E402
 from sp.errors import PlanError, PlanInterrupted, PlanningError, SceneError, SpError  # noqa: E402
 from sp.formats import kr  # noqa: E402
-from sp.plan import Plan, check  # noqa: E402
+from sp.check import check  # noqa: E402
+from sp.plan import Plan  # noqa: E402
 from sp.search import plan  # noqa: E402
 
 from conftest import REPO, SCENES, run_main  # noqa: E402
@@ -727,7 +728,7 @@ def test_a_time_out_is_reported_as_timeout_not_as_blocked(monkeypatch):
         calls["n"] += 1
         return calls["n"] > 1   # the limit runs out just after the search starts
 
-    monkeypatch.setattr(search._Search, "time_up", time_up)
+    monkeypatch.setattr(search.Search, "time_up", time_up)
     p = plan(sp.load(BLOCKS), time_limit=1.0)
     assert not p.complete and {u.reason for u in p.unresolved} == {"timeout"}
 
@@ -802,7 +803,7 @@ def test_an_interruption_gives_a_checked_partial_plan(op):
 
 
 def test_an_interruption_during_the_final_check_still_gives_the_partial_plan(monkeypatch):
-    import sp.plan as P
+    import sp.check as P
     real = P.check
     calls = {"n": 0}
 
@@ -823,7 +824,7 @@ def test_an_interruption_during_the_final_check_still_gives_the_partial_plan(mon
 def test_an_interruption_after_some_steps_were_checked_keeps_the_checked_prefix(monkeypatch):
     """Ctrl-C during the self-check once 3 steps are verified: the partial plan is those 3 steps,
     marked incomplete, and it passes an independent check."""
-    import sp.plan as P
+    import sp.check as P
     real = P.check
     calls = {"n": 0}
 

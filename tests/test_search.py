@@ -253,8 +253,12 @@ def test_sampling_planners_get_longer_runs_until_the_part_budget_is_spent():
     assert len(runs) >= 2 and runs[:2] == [0.5, 1.0]
     assert all(b <= 2 * a + 1e-9 for a, b in zip(runs, runs[1:]))
     assert sum(runs) <= 8.0 + 1e-9
-    # with two parts left only the first gets the sampling planner (the same relative motion)
-    assert {e.part for e in seen} == {seen[0].part}
+    # with two parts left the first spends its whole budget before the second gets its turn, which
+    # has the sampling planner too (OMPL's task differs from the two sides)
+    parts = [e.part for e in seen]
+    first_done = max(i for i, q in enumerate(parts) if q == parts[0])
+    assert set(parts[first_done + 1:]) <= {parts[-1]} and parts[-1] != parts[0]
+    assert sum(e.query_left for e in seen if e.part == parts[-1]) <= 8.0 + 1e-9
     u = next(u for u in p.unresolved if u.parts == (seen[0].part,))
     assert u.reason == "not-found" and "ompl-se3" in u.planners and "axis-path" in u.planners
 
@@ -340,8 +344,9 @@ def test_planners_come_from_entry_points_and_search_never_imports_them():
             "assert not any(m == 'planners' or m.startswith('planners.') for m in sys.modules), "
             "sorted(m for m in sys.modules if m.startswith('planners'))")
     subprocess.run([sys.executable, "-c", code], check=True, cwd=REPO)
-    src = (REPO / "sp" / "search.py").read_text()
-    assert "import planners" not in src and "from planners" not in src
+    for f in sorted((REPO / "sp" / "search").glob("*.py")):
+        src = f.read_text()
+        assert "import planners" not in src and "from planners" not in src, f.name
 
 
 def test_planner_objects_can_be_given_directly():

@@ -38,8 +38,8 @@ EXAMPLES = {
 #: Subcommands contributed by other modules: (name, module, help). Each module defines
 #: ``add_arguments(parser)`` and ``run(args, ui) -> int``.
 EXTENSIONS = [
-    ("show", "sp.viz", "pictures and animations of a scene and its plan (HTML, PNG, GIF)"),
-    ("batch", "sp.batch", "plan many scenes in parallel (process pool or Ray)"),
+    ("show", "sp.cli.show", "pictures and animations of a scene and its plan (HTML, PNG, GIF)"),
+    ("batch", "sp.cli.batch", "plan many scenes in parallel (process pool or Ray)"),
 ]
 
 
@@ -287,7 +287,10 @@ def cmd_plan(args, ui: UI) -> int:
         if len(target) == 1:
             target = target[0]
     out = Path(args.output) if args.output else Path(Path(args.scene).stem + ".plan.json")
-    from ..search import plan
+    from ..search import PlanOptions, plan
+    options = PlanOptions(operation=args.op, target=target, planners=chain, time_limit=plan_limit,
+                          query_time_limit=query_limit, tolerance=args.tolerance, seed=args.seed, robot=robot,
+                          scene=args.scene, check=True, reproducible=args.reproducible, paths=args.paths)
     progress_bar = ui.progress()
     state = {"task": None}
 
@@ -306,10 +309,7 @@ def cmd_plan(args, ui: UI) -> int:
     from ..errors import PlanInterrupted
     try:
         with progress_bar:
-            result = plan(asm, operation=args.op, target=target, planners=chain,
-                          time_limit=plan_limit, query_time_limit=query_limit, tolerance=args.tolerance,
-                          seed=args.seed, robot=robot, scene=args.scene, check=True, progress=on_event,
-                          reproducible=args.reproducible, paths=args.paths)
+            result = plan(asm, options, progress=on_event)
     except PlanInterrupted as e:
         e.plan.save(out)
         ui.info(f"interrupted: wrote the partial plan ({len(e.plan.steps)} steps, incomplete) to {out}")
@@ -325,14 +325,8 @@ def cmd_plan(args, ui: UI) -> int:
 
 
 def _label(d) -> str:
-    import numpy as np
-    if d is None:
-        return "-"
-    d = np.asarray(d, dtype=float)
-    for k, ax in enumerate("xyz"):
-        if abs(abs(d[k]) - 1.0) < 1e-9:
-            return ("+" if d[k] > 0 else "-") + ax
-    return _v(d)
+    from ..geometry import direction_label
+    return "-" if d is None else direction_label(d, digits=4)
 
 
 def _summary(result, ui: UI, out: Path) -> None:
@@ -393,7 +387,8 @@ def cmd_check(args, ui: UI) -> int:
     import math
 
     from ..errors import PlanningError
-    from ..plan import Plan, check
+    from ..check import check
+    from ..plan import Plan
     for opt in ("resolution", "tolerance", "step_fraction"):
         v = getattr(args, opt, None)
         if v is not None and not (math.isfinite(v) and v > 0):

@@ -5,7 +5,10 @@ Three parts, one job each:
 - :mod:`.layout` parses the file layout: cards, the Start, Global, Directory Entry and Parameter
   Data sections, Hollerith strings, delimiters, continuation over lines;
 - :mod:`.translate` turns the entities of the CSG subset into :mod:`sp.model` values in one frame
-  (100, 102, 104, 106, 110, 124, 150-168, 162, 164, 180, 184, 308, 408, 430) and lists the rest;
+  (100, 102, 104, 106, 110, 124, 150-168, 162, 164, 180, 184, 308, 408, 430) and lists the rest:
+  its core (units, properties, matrices, the parts of the file) there, curves and profiles in
+  :mod:`.curves`, solids and Boolean trees in :mod:`.solids`, typed parameters in :mod:`.params`,
+  the entity types and the results in :mod:`.entities`;
 - :mod:`.writer` writes the same subset.
 
 The API::
@@ -47,8 +50,8 @@ from ... import model as m
 from ...errors import IgesError, SceneError
 from ..kr import MAX_BYTES  # the one size limit of scene files: 64 MiB, as for .sp
 from .layout import IgesFile, parse
-from .translate import (IgesContents, IgesReport, Placed, SkippedEntity, TYPE_NAMES, Unreadable,
-                        translate)
+from .entities import IgesContents, IgesReport, Placed, SkippedEntity, TYPE_NAMES, Unreadable
+from .translate import translate
 from .writer import dumps, write
 
 __all__ = [
@@ -101,7 +104,7 @@ def reads_report(data: str | bytes, path: str = "<string>", *,
     occ_note, extra = "", None
     if brep and len(brep) == len(c.unreadable):
         # B-rep solids: OpenCASCADE reads them (the extra sp[cad]); they join the CSG parts
-        from .. import occ
+        from ..occ import kernel as occ
         if not occ.available():
             occ_note = (f"; sp reads B-rep solids through OpenCASCADE, which is not installed: "
                         f"install it with: {occ.INSTALL_HINT}")
@@ -134,7 +137,7 @@ def reads_report(data: str | bytes, path: str = "<string>", *,
     surf_note = ""
     if not c.parts and any(sk.type in _SURFACE_TYPES for sk in r.skipped):
         # surfaces and no solid (a writer's B-rep as trimmed surfaces): OpenCASCADE sews them
-        from .. import occ
+        from ..occ import kernel as occ
         if not occ.available():
             surf_note = (f"; sp sews surfaces into solids through OpenCASCADE, which is not installed: "
                          f"install it with: {occ.INSTALL_HINT}")
@@ -204,7 +207,7 @@ _SURFACE_TYPES = {108, 114, 118, 120, 122, 128, 140, 143, 144, 190, 192, 194, 19
 def _surface_parts(data, path, units, mesh_accuracy) -> list[m.Part]:
     """The closed solids OpenCASCADE sews of a file's surfaces (the file, or the text in a
     temporary file when it came as a string)."""
-    from .. import occ
+    from ..occ import reading as occ
     from ...model import plain_name
     name = plain_name(Path(str(path)).stem) or "surfaces"
     p = Path(path)
@@ -224,7 +227,7 @@ def _surface_parts(data, path, units, mesh_accuracy) -> list[m.Part]:
 def _brep_parts(data, path, brep, units, mesh_accuracy) -> list[m.Part]:
     """The B-rep parts through OpenCASCADE, which reads files: the file itself, or the text written
     to a temporary file when it came as a string."""
-    from .. import occ
+    from ..occ import reading as occ
     items = [(u.name, u.de, ()) for u in brep]
     p = Path(path)
     if p.is_file():

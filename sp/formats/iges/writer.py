@@ -54,7 +54,7 @@ import numpy as np
 from ... import geometry as g
 from ... import model as m
 from ...errors import IgesError
-from .translate import SP_AXIS, SP_NORMAL, TWO_PI, UNITLESS
+from .entities import SP_AXIS, SP_NORMAL, TWO_PI, UNITLESS
 
 __all__ = ["dumps", "write"]
 
@@ -145,7 +145,10 @@ def _ascii(name: str, what: str) -> str:
     return name
 
 
-class _Writer:
+class Writer:
+    """One file being written: its entities (``ents``), added solid by solid and curve by curve, then
+    the text (:meth:`text`)."""
+
     def __init__(self):
         self.ents: list[_Entity] = []
         self.solid_de: dict[int, int] = {}
@@ -510,7 +513,7 @@ def dumps(assembly: m.Assembly, *, file_name: str = "", timestamp: str | None = 
         raise IgesError("the assembly has no parts to write")
     if assembly.units not in _UNITS:
         raise IgesError(f"unknown unit {assembly.units!r}")
-    w = _Writer()
+    w = Writer()
     with np.errstate(all="ignore"):
         for p in assembly.parts:
             w.part(p)

@@ -1,460 +1,32 @@
-"""The ``.sp`` text: the seed's knowledge representation as Prolog-style facts.
-
-Reading follows ``docs/sp-format.md`` (the shared design folder): facts ``name(arg, ...).``, ``%``
-comments, the seed's number forms (``0.25E+01``, ``-(0.10E+01)``), references between facts,
-``partlist``, ``units``, ``attributes(...)``, and ``envelope(...)`` (ignored). Every error is one
-:class:`~sp.errors.SceneError` naming the file, line, column and fact.
-
-sp extends the grammar, where IGES has entities the seed's grammar lacks, with these solids::
-
-    block(size(x, y, z), corner(x, y, z), xaxis(x, y, z), zaxis(x, y, z))
-    wedge(size(x, y, z), topx(t), corner(...), xaxis(...), zaxis(...))
-    cylinder(height(h), radius(r), center(x, y, z), axis(x, y, z))
-    cone(height(h), radius(r), topradius(r2), center(...), axis(...))
-    sphere(radius(r), center(x, y, z))
-    torus(major(r1), minor(r2), center(...), axis(...))
-    ellipsoid(lengths(a, b, c), center(...), xaxis(...), zaxis(...))
-
-Names. A name is written plain (``bolt_1``: a lowercase letter, then letters, digits and ``_``)
-or quoted, between single quotes (``'Bolt M6'``, ``'block'``, ``'Part-1.2'``). A quoted name may
-hold any character but a line break; inside it ``\\'`` stands for a quote, ``\\\\`` for a backslash,
-``\\n``, ``\\t`` and ``\\r`` for those control characters and ``\\uXXXX`` (four hex digits) for
-any other character. A quoted name is always a name, never a keyword: the reserved words (the
-solids, curves and fields such as ``block``, ``union``, ``line``, ``center``) and ``partlist`` and
-``units`` name a fact only when quoted (``'block'(union(a, b)).``), and a quoted name cannot be a
-functor anywhere but at the head of a fact. The writer quotes exactly the names that need it, so
-any part name from CAD (the model's names are any non-empty text) round-trips.
-
-Geometric checks (lines that chain, planar polygons, zero lengths) use a tolerance of 1e-9 times
-the model size: the largest coordinate or length in the file (attribute values, envelopes, conic
-coefficients and angles do not count). An error about a curve that shows only in the plane a solid
-gives it (a conic's end point off the curve) is reported where the curve is defined, naming the
-solid.
-
-Writing gives one fact per line in the seed's layout (the part, then its subparts, curves and lines,
-depth-first); reading a written file and writing it again gives the same bytes.
-
-Parsing, reference resolution and writing are iterative, so deep trees and long chains of
-references never reach Python's recursion limit. A small file must not buy unbounded work, so the
-reader states its limits and refuses what is beyond them with a SceneError naming the file and line:
-terms nest at most :data:`MAX_TERM_DEPTH` deep; a part's Boolean operations nest at most
-:data:`sp.mesh.MAX_CSG_DEPTH` (10,000) deep, counted through references; a part holds at most
-:data:`sp.mesh.MAX_CSG_PRIMITIVES` (10,000) distinct primitives. A union or intersection that names
-the same solid many times costs that solid once (they are idempotent).
-"""
+"""``.sp`` facts to :mod:`sp.model`: references resolved, every solid, curve and line checked
+(geometric checks with the model-size tolerance, reference cycles, the limits of nesting and of
+primitives), the parts and their attributes. The format: :mod:`sp.formats.kr`."""
 
 from __future__ import annotations
 
-import bisect
 import logging
 import math
-import re
-from dataclasses import dataclass
-from pathlib import Path
 
 import numpy as np
 
-from .. import geometry as g
-from .. import model as m
-from ..errors import SceneError
-from ..mesh import MAX_CSG_DEPTH, MAX_CSG_PRIMITIVES
+from ... import geometry as g
+from ... import model as m
+from ...errors import SceneError
+from ...mesh import MAX_CSG_DEPTH, MAX_CSG_PRIMITIVES
+from .syntax import BOOLEANS, CURVES, NOT_NUMBERS, PRIMS, RESERVED, Fact, Source, Term, quote
 
-__all__ = ["read", "loads", "dumps", "write", "quote", "MAX_BYTES", "MAX_TERM_DEPTH"]
+__all__ = ["Builder", "model_size", "MAX_CURVE_DEPTH"]
 
 log = logging.getLogger("sp")
 
-#: Larger ``.sp`` files are refused with a clear error instead of exhausting memory.
-MAX_BYTES = 64 * 1024 * 1024
 #: Curves nest (composites of composites) at most this deep.
 MAX_CURVE_DEPTH = 64
-#: Terms (compound terms and lists) nest at most this deep: a Boolean tree written inline at the
-#: deepest that sp meshes, and room for the primitive inside it.
-MAX_TERM_DEPTH = MAX_CSG_DEPTH + 64
-
-_TOKEN = re.compile(
-    r"""
-    (?P<ws>[ \t\r\f\v]+)
-  | (?P<nl>\n)
-  | (?P<comment>%[^\n]*)
-  | (?P<num>(?:[0-9]+(?:\.[0-9]+)?|\.[0-9]+)(?:[eE][+-]?[0-9]+)?)
-  | (?P<name>[a-z][A-Za-z0-9_]*)
-  | (?P<qname>'(?:[^'\\\n]|\\[^\n])*')
-  | (?P<punct>[()\[\],.\-])
-    """,
-    re.VERBOSE,
-)
-_QUOTED_OR_COMMENT = re.compile(r"%[^\n]*|'(?:[^'\\\n]|\\[^\n])*'")
-_ESCAPE = re.compile(r"\\(u[0-9A-Fa-f]{4}|.)")
-_ESCAPES = {"\\": "\\", "'": "'", "n": "\n", "t": "\t", "r": "\r"}
-
-_BOOLEANS = {"union": m.Union, "intersection": m.Intersection, "difference": m.Difference}
-_PRIMS = {"lexsolid", "revsolid", "block", "wedge", "cylinder", "cone", "sphere", "torus", "ellipsoid"}
-_CURVES = {"polygon", "circarc", "conicarc", "composite"}
-#: Atoms that people write for numbers that .sp does not have.
-_NOT_NUMBERS = {"nan", "inf", "infinity"}
-_RESERVED = (set(_BOOLEANS) | _PRIMS | _CURVES | {
-    "partlist", "units", "line", "start", "end", "center", "radius", "normal", "type", "coefficients",
-    "locus", "attributes", "envelope", "ellipse", "parabola", "hyperbola", "size", "corner", "xaxis",
-    "zaxis", "topx", "height", "axis", "topradius", "major", "minor", "lengths"})
-
-
-# ------------------------------------------------------------------------------------------- terms
-
-
-class _T:
-    """A parsed term: ``kind`` is 'term' (functor with args), 'atom', 'num' or 'list'."""
-
-    __slots__ = ("kind", "value", "args", "line", "col")
-
-    def __init__(self, kind, value, args, line, col):
-        self.kind, self.value, self.args, self.line, self.col = kind, value, args, line, col
-
-    def describe(self) -> str:
-        if self.kind == "term":
-            return f"{self.value}(...)"
-        if self.kind == "atom":
-            return f"name '{self.value}'"
-        if self.kind == "num":
-            return "a number"
-        return "a list"
-
-
-@dataclass
-class _Fact:
-    name: str
-    args: list
-    line: int
-    col: int
-    kind: str = ""  # 'line', 'curve', 'solid', 'partlist', 'units'
-    quoted: bool = False  # its name was written in quotes: a name, never a keyword
-
-
-class _Source:
-    def __init__(self, text: str, path: str):
-        self.text = text
-        self.path = path
-        self.line_starts = [0] + [i + 1 for i, ch in enumerate(text) if ch == "\n"] if len(text) < 4096 else None
-        if self.line_starts is None:
-            starts = [0]
-            find = text.find
-            i = find("\n")
-            while i >= 0:
-                starts.append(i + 1)
-                i = find("\n", i + 1)
-            self.line_starts = starts
-
-    def where(self, pos: int) -> tuple[int, int]:
-        i = bisect.bisect_right(self.line_starts, pos) - 1
-        return i + 1, pos - self.line_starts[i] + 1
-
-    def error(self, msg: str, line: int | None, col: int | None, fact: str | None = None) -> SceneError:
-        return SceneError(msg, path=self.path, line=line, column=col, entity=fact)
-
-
-def _tokens(src: _Source):
-    """Yield (kind, value, line, col); kind is 'num', 'name', a punctuation character, or 'eof'."""
-    text = src.text
-    pos = 0
-    n = len(text)
-    match = _TOKEN.match
-    line = 1
-    line_start = 0
-    while pos < n:
-        mt = match(text, pos)
-        if mt is None:
-            ch = text[pos]
-            col = pos - line_start + 1
-            if ch.isupper() or ch == "_":
-                raise src.error(f"names start with a lowercase letter, not {ch!r}", line, col)
-            if ch == "+":
-                raise src.error("unexpected '+': numbers have no plus sign (write 1.5, not +1.5)", line, col)
-            if ch == "'":
-                raise src.error("a quoted name is not closed on its line (names in quotes end with ')",
-                                line, col)
-            if ch.isalpha():
-                raise src.error(f"unexpected {ch!r}", line, col)
-            raise src.error(f"unexpected character {ch!r}", line, col)
-        kind = mt.lastgroup
-        end = mt.end()
-        if kind == "nl":
-            line += 1
-            line_start = end
-        elif kind in ("ws", "comment"):
-            pass
-        elif kind == "num":
-            # a number must not run straight into a name (1.0E+01x, 1.0D0)
-            if end < n and (text[end].isalnum() or text[end] == "_"):
-                stop = end
-                while stop < n and (text[stop].isalnum() or text[stop] in "_.+-"):
-                    stop += 1
-                hint = " (exponents are written with E: 1.0E0)" if text[end] in "Dd" else ""
-                raise src.error(f"bad number {text[pos:stop]!r}{hint}", line, pos - line_start + 1)
-            yield ("num", text[pos:end], line, pos - line_start + 1)
-        elif kind == "name":
-            yield ("name", text[pos:end], line, pos - line_start + 1)
-        elif kind == "qname":
-            if end - pos == 2:
-                raise src.error("an empty quoted name ('')", line, pos - line_start + 1)
-            yield ("qname", _unquote(src, text[pos + 1:end - 1], line, pos - line_start + 1), line,
-                   pos - line_start + 1)
-        else:
-            yield (text[pos], text[pos], line, pos - line_start + 1)
-        pos = end
-    yield ("eof", "", line, pos - line_start + 1)
-
-
-def _unquote(src: _Source, body: str, line: int, col: int) -> str:
-    """The name a quoted name stands for (see the module's notes on names)."""
-    if "\\" not in body:
-        return body
-
-    def one(mt):
-        e = mt.group(1)
-        if e in _ESCAPES:
-            return _ESCAPES[e]
-        if len(e) == 5:
-            return chr(int(e[1:], 16))
-        raise src.error(f"unknown escape '\\{e}' in a quoted name (use \\\\, \\', \\n, \\t, \\r or "
-                        "\\uXXXX)", line, col)
-
-    return _ESCAPE.sub(one, body)
-
-
-def quote(name: str) -> str:
-    """A name as ``.sp`` text: plain where it is a plain name and no reserved word, else quoted."""
-    if _ATOM.match(name) and name not in _RESERVED and name not in ("partlist", "units"):
-        return name
-    out = []
-    for ch in name:
-        if ch == "\\":
-            out.append("\\\\")
-        elif ch == "'":
-            out.append("\\'")
-        elif ch in "\n\t\r":
-            out.append({"\n": "\\n", "\t": "\\t", "\r": "\\r"}[ch])
-        elif ord(ch) < 32 or 0x7f <= ord(ch) < 0xa0 or ord(ch) in (0x2028, 0x2029, 0x85):
-            out.append(f"\\u{ord(ch):04x}")
-        else:
-            out.append(ch)
-    return "'" + "".join(out) + "'"
-
-
-class _Parser:
-    def __init__(self, src: _Source):
-        self.src = src
-        self.toks = _tokens(src)
-        self.fact: str | None = None
-        self.at_head = False  # the next primary is a fact's head (the one place for a quoted functor)
-        self.prev: tuple | None = None
-        self.tok = next(self.toks)
-
-    def advance(self):
-        t = self.tok
-        self.prev = t
-        self.tok = next(self.toks)
-        return t
-
-    def err(self, msg, tok=None):
-        t = tok or self.tok
-        return self.src.error(msg, t[2], t[3], self.fact)
-
-    def expect(self, kind, what=None):
-        if self.tok[0] != kind:
-            got = "end of file" if self.tok[0] == "eof" else repr(self.tok[1])
-            raise self.err(f"expected {what or repr(kind)}, got {got}")
-        return self.advance()
-
-    def number(self, tok, negative=False) -> _T:
-        try:
-            v = float(tok[1])
-        except ValueError:  # pragma: no cover - the regex only admits valid floats
-            raise self.err(f"bad number {tok[1]!r}", tok)
-        if not math.isfinite(v):
-            raise self.err(f"number {tok[1]!r} is out of range", tok)
-        if negative:
-            v = -v
-        return _T("num", v, None, tok[2], tok[3])
-
-    def primary(self):
-        """A number, an atom, or the opening of a compound term or list (returned as a frame)."""
-        t = self.tok
-        if t[0] == "num":
-            self.advance()
-            return self.number(t)
-        if t[0] == "-":
-            self.advance()
-            if self.tok[0] == "num":
-                return self.number(self.advance(), negative=True)
-            if self.tok[0] == "(":
-                self.advance()
-                neg = False
-                if self.tok[0] == "-":
-                    self.advance()
-                    neg = True
-                num = self.expect("num", "a number after '-('")
-                self.expect(")", "')' closing '-('")
-                return self.number(num, negative=not neg)
-            raise self.err("expected a number after '-'")
-        if t[0] == "qname":
-            self.advance()
-            if self.tok[0] == "(":
-                if not self.at_head:
-                    raise self.err(f"a quoted name ({quote(t[1])}) names a fact or refers to one; it "
-                                   "cannot be a solid, curve or field", t)
-                self.at_head = False
-                self.advance()
-                return _T("term", t[1], [], t[2], t[3])
-            return _T("atom", t[1], None, t[2], t[3])
-        if t[0] == "name":
-            self.at_head = False
-            self.advance()
-            if self.tok[0] == "(":
-                self.advance()
-                return _T("term", t[1], [], t[2], t[3])
-            return _T("atom", t[1], None, t[2], t[3])
-        if t[0] == "[":
-            self.advance()
-            return _T("list", None, [], t[2], t[3])
-        got = "end of file" if t[0] == "eof" else repr(t[1])
-        raise self.err(f"expected a term, got {got}")
-
-    def term(self) -> _T:
-        """A term, parsed with an explicit stack (arbitrarily deep nesting)."""
-        stack: list[_T] = []
-        while True:
-            v = self.primary()
-            if v.kind in ("term", "list") and not v.args:
-                closer = ")" if v.kind == "term" else "]"
-                if self.tok[0] == closer:  # f() or []
-                    self.advance()
-                    if v.kind == "term":
-                        raise self.err(f"'{v.value}()' needs arguments", (None, None, v.line, v.col))
-                else:
-                    if len(stack) >= MAX_TERM_DEPTH:
-                        raise self.err(f"terms nested more than {MAX_TERM_DEPTH} deep (sp reads Boolean "
-                                       f"trees up to {MAX_CSG_DEPTH} deep)", (None, None, v.line, v.col))
-                    stack.append(v)
-                    continue
-            while True:
-                if not stack:
-                    return v
-                top = stack[-1]
-                top.args.append(v)
-                closer = ")" if top.kind == "term" else "]"
-                if self.tok[0] == ",":
-                    self.advance()
-                    break
-                if self.tok[0] == closer:
-                    self.advance()
-                    v = stack.pop()
-                    continue
-                got = "end of file" if self.tok[0] == "eof" else repr(self.tok[1])
-                raise self.err(f"expected ',' or '{closer}', got {got}")
-
-    def facts(self) -> list[_Fact]:
-        try:
-            return self._facts()
-        except SceneError as e:
-            # a lexical error (raised by the tokenizer, which knows no facts) inside a fact names it
-            if e.entity is None and self.fact is not None:
-                raise SceneError(e.message, path=e.path, line=e.line, column=e.column,
-                                 entity=self.fact) from None
-            raise
-
-    def _facts(self) -> list[_Fact]:
-        out = []
-        while self.tok[0] != "eof":
-            self.fact = None
-            t = self.tok
-            if t[0] not in ("name", "qname"):
-                got = repr(t[1])
-                raise self.err(f"expected the name of a fact, got {got}")
-            self.fact = t[1]
-            self.at_head = True
-            head = self.term()
-            self.at_head = False
-            if head.kind != "term":
-                raise self.src.error(f"fact '{head.value}' needs arguments: {head.value}(...).",
-                                     head.line, head.col, head.value)
-            if self.tok[0] != ".":
-                got = "end of file" if self.tok[0] == "eof" else repr(self.tok[1])
-                # the full stop is missing right after the fact's last token, not where the next
-                # token happens to be (often the next line)
-                p = self.prev
-                raise self.src.error(f"expected '.' at the end of the fact, got {got}",
-                                     p[2], p[3] + len(p[1]), self.fact)
-            self.fact = None  # the token after the full stop belongs to the next fact
-            self.advance()
-            out.append(_Fact(head.value, head.args, head.line, head.col, quoted=t[0] == "qname"))
-        return out
-
-
-# ---------------------------------------------------------------------------------------- reading
-
-
-def read(path) -> m.Assembly:
-    """Read a ``.sp`` file."""
-    p = Path(path)
-    try:
-        size = p.stat().st_size
-    except OSError as e:
-        raise SceneError(f"cannot read: {e.strerror}", path=str(path)) from None
-    if size > MAX_BYTES:
-        raise SceneError(f"file is {size / 2**20:.0f} MiB; .sp files are read up to "
-                         f"{MAX_BYTES / 2**20:.0f} MiB", path=str(path))
-    try:
-        data = p.read_bytes()
-    except OSError as e:
-        raise SceneError(f"cannot read: {e.strerror}", path=str(path)) from None
-    try:
-        text = data.decode("utf-8")
-    except UnicodeDecodeError as e:
-        src = _Source(data[: e.start].decode("utf-8", "replace"), str(path))
-        line, col = src.where(e.start)
-        raise SceneError("not UTF-8 text", path=str(path), line=line, column=col) from None
-    return loads(text, path=str(path))
-
-
-def loads(text: str, path: str = "<string>") -> m.Assembly:
-    """Read ``.sp`` text; ``path`` is used in error messages."""
-    if len(text) > MAX_BYTES:
-        raise SceneError(f"text is {len(text) / 2**20:.0f} MiB; .sp is read up to "
-                         f"{MAX_BYTES / 2**20:.0f} MiB", path=path)
-    if text.startswith("\ufeff"):  # a byte order mark some editors write: not part of the text
-        text = text[1:]
-    src = _Source(text, path)
-    _check_nesting(src)
-    parser = _Parser(src)
-    facts = parser.facts()
-    return _Builder(src, facts).assembly()
-
-
-def _check_nesting(src: _Source) -> None:
-    """Refuse text whose brackets nest deeper than :data:`MAX_TERM_DEPTH` before parsing it: a
-    vectorised count of ``(``/``[`` minus ``)``/``]`` (comments blanked), so that a file nested
-    100,000 deep is refused in a fraction of a second, not after tokenizing everything up to the
-    point where the parser would find it."""
-    text = src.text
-    if text.count("(") + text.count("[") <= MAX_TERM_DEPTH:
-        return
-    if "%" in text or "'" in text:  # brackets in comments and quoted names do not nest
-        text = _QUOTED_OR_COMMENT.sub(lambda mt: " " * len(mt.group()), text)
-    raw = text.encode("utf-8")
-    b = np.frombuffer(raw, dtype=np.uint8)
-    step = (b == 40).view(np.int8) + (b == 91).view(np.int8) - (b == 41).view(np.int8) - (b == 93).view(np.int8)
-    depth = np.cumsum(step, dtype=np.int32)
-    over = np.argmax(depth > MAX_TERM_DEPTH)
-    if depth[over] > MAX_TERM_DEPTH:
-        line, col = src.where(len(raw[:over].decode("utf-8")))
-        raise src.error(f"terms nested more than {MAX_TERM_DEPTH} deep (sp reads Boolean trees up to "
-                        f"{MAX_CSG_DEPTH} deep)", line, col)
-
 
 #: Terms whose numbers are no lengths: they do not set the model's size (and so its tolerance).
 _NOT_LENGTHS = {"attributes", "envelope", "coefficients", "type", "partlist", "units"}
 
 
-def _model_size(facts: list[_Fact]) -> float:
+def model_size(facts: list[Fact]) -> float:
     """The largest coordinate or length in the file: the scale of the geometric tolerance
     (sp-format.md: "1e-9 times the model size"). Attribute values, envelopes (ignored), conic
     coefficients and revsolid angles do not count: a part's mass(1e22) must not make every line
@@ -474,16 +46,16 @@ def _model_size(facts: list[_Fact]) -> float:
     return size
 
 
-class _Builder:
-    def __init__(self, src: _Source, facts: list[_Fact]):
+class Builder:
+    def __init__(self, src: Source, facts: list[Fact]):
         self.src = src
-        self.facts: dict[str, _Fact] = {}
-        self.order: list[_Fact] = []
-        scale = max(_model_size(facts), 1e-300)
+        self.facts: dict[str, Fact] = {}
+        self.order: list[Fact] = []
+        scale = max(model_size(facts), 1e-300)
         self.tol = 1e-9 * 2 * scale  # sp-format.md: 1e-9 times the model size
-        self.partlist: _Fact | None = None
+        self.partlist: Fact | None = None
         self.units: str | None = None
-        self.units_fact: _Fact | None = None
+        self.units_fact: Fact | None = None
         for f in facts:
             self._register(f)
         self.lines: dict[str, m.Line] = {}
@@ -500,13 +72,13 @@ class _Builder:
 
     # --- helpers
 
-    def err(self, msg, t: _T | _Fact | None, fact: _Fact | str | None):
-        fname = fact.name if isinstance(fact, _Fact) else fact
+    def err(self, msg, t: Term | Fact | None, fact: Fact | str | None):
+        fname = fact.name if isinstance(fact, Fact) else fact
         if t is None:
             return self.src.error(msg, None, None, fname)
         return self.src.error(msg, t.line, t.col, fname)
 
-    def _register(self, f: _Fact):
+    def _register(self, f: Fact):
         if f.name == "partlist" and not f.quoted:
             if self.partlist is not None:
                 raise self.err(f"second partlist (the first is on line {self.partlist.line})", f, f)
@@ -530,7 +102,7 @@ class _Builder:
             self.units_fact = f
             self.units = f.args[0].value
             return
-        if f.name in _RESERVED and not f.quoted:
+        if f.name in RESERVED and not f.quoted:
             raise self.err(f"'{f.name}' is a reserved word and names a fact only in quotes: "
                            f"{quote(f.name)}(...)", f, f)
         if f.name in self.facts:
@@ -540,7 +112,7 @@ class _Builder:
         if len(f.args) == 2 and all(a.kind == "term" for a in f.args) and \
                 f.args[0].value == "start" and f.args[1].value == "end":
             f.kind = "line"
-        elif a0.kind == "term" and a0.value in _CURVES:
+        elif a0.kind == "term" and a0.value in CURVES:
             if len(f.args) != 1:
                 raise self.err(f"curve fact '{f.name}' takes one curve", f.args[1], f)
             f.kind = "curve"
@@ -551,7 +123,7 @@ class _Builder:
         self.facts[f.name] = f
         self.order.append(f)
 
-    def nums(self, t: _T, n: int, fact, what: str) -> list[float]:
+    def nums(self, t: Term, n: int, fact, what: str) -> list[float]:
         if t.kind == "term":
             for a in t.args:
                 self.not_a_number(a, fact)
@@ -560,18 +132,18 @@ class _Builder:
             raise self.err(f"{what} takes {n} number{'s' if n > 1 else ''}{got}", t, fact)
         return [a.value for a in t.args]
 
-    def not_a_number(self, a: _T, fact) -> None:
+    def not_a_number(self, a: Term, fact) -> None:
         """The error for ``nan``, ``inf`` and the like where a number is expected."""
-        if a.kind == "atom" and a.value.lower() in _NOT_NUMBERS:
+        if a.kind == "atom" and a.value.lower() in NOT_NUMBERS:
             raise self.err(f"'{a.value}' is not a number: .sp numbers are finite decimals such as "
                            "1.5 or 0.15E+01", a, fact)
 
-    def vec(self, t: _T, fact, what: str) -> np.ndarray:
+    def vec(self, t: Term, fact, what: str) -> np.ndarray:
         return np.array(self.nums(t, 3, fact, what))
 
-    def fields(self, t: _T, fact, required: tuple[str, ...], optional: tuple[str, ...] = ()) -> dict:
+    def fields(self, t: Term, fact, required: tuple[str, ...], optional: tuple[str, ...] = ()) -> dict:
         """Named sub-terms of ``t`` (e.g. center(...), radius(...)), in the given order."""
-        got: dict[str, _T] = {}
+        got: dict[str, Term] = {}
         allowed = required + optional
         for a in t.args:
             if a.kind != "term" or a.value not in allowed:
@@ -601,7 +173,7 @@ class _Builder:
 
     # --- lines and curves
 
-    def line_ref(self, t: _T, fact, depth=0) -> m.Line:
+    def line_ref(self, t: Term, fact, depth=0) -> m.Line:
         if t.kind == "atom":
             f = self.facts.get(t.value)
             if f is None:
@@ -617,21 +189,21 @@ class _Builder:
             return self._line(t.args[0], t.args[1], None, fact, t)
         raise self.err(f"expected a line, got {t.describe()}", t, fact)
 
-    def line_fact(self, f: _Fact) -> m.Line:
+    def line_fact(self, f: Fact) -> m.Line:
         ln = self.lines.get(f.name)
         if ln is None:
             ln = self._line(f.args[0], f.args[1], f.name, f, f)
             self.lines[f.name] = ln
         return ln
 
-    def _line(self, ts: _T, te: _T, name, fact, where) -> m.Line:
+    def _line(self, ts: Term, te: Term, name, fact, where) -> m.Line:
         a = self.vec(ts, fact, "start")
         b = self.vec(te, fact, "end")
         if not np.linalg.norm(b - a) > self.tol:
             raise self.err("line has zero length", where, fact)
         return m.Line(a, b, name=name)
 
-    def curve_ref(self, t: _T, fact, depth=0):
+    def curve_ref(self, t: Term, fact, depth=0):
         if depth > MAX_CURVE_DEPTH:
             raise self.err(f"curves nested more than {MAX_CURVE_DEPTH} deep", t, fact)
         if t.kind == "atom":
@@ -645,14 +217,14 @@ class _Builder:
                                f"{f.line})", t, fact)
             self.referenced.add(t.value)
             return self.curve_fact(f, t, depth)
-        if t.kind == "term" and t.value in _CURVES:
+        if t.kind == "term" and t.value in CURVES:
             return self._curve(t, None, fact, depth)
-        if t.kind == "term" and (t.value in _PRIMS or t.value in _BOOLEANS):
+        if t.kind == "term" and (t.value in PRIMS or t.value in BOOLEANS):
             raise self.err(f"a solid ({t.value}) where a curve is expected", t, fact)
         raise self.err(f"expected a curve (polygon, circarc, conicarc, composite or a name), "
                        f"got {t.describe()}", t, fact)
 
-    def curve_fact(self, f: _Fact, at: _T | None = None, depth=0):
+    def curve_fact(self, f: Fact, at: Term | None = None, depth=0):
         c = self.curves.get(f.name)
         if c is not None:
             return c
@@ -664,7 +236,7 @@ class _Builder:
         self.curves[f.name] = c
         return c
 
-    def _curve(self, t: _T, name, fact, depth):
+    def _curve(self, t: Term, name, fact, depth):
         kind = t.value
         if kind == "polygon":
             if len(t.args) != 1 or t.args[0].kind != "list":
@@ -764,7 +336,7 @@ class _Builder:
         if abs(area) <= self.tol * self.tol:
             raise self.err("polygon has no area", t, fact)
 
-    def check_conic_type(self, kind: str, c: list[float], t: _T, fact) -> None:
+    def check_conic_type(self, kind: str, c: list[float], t: Term, fact) -> None:
         """Coefficients that do not describe ``kind`` (the sign of B^2 - 4AC, with the thresholds
         of :func:`sp.geometry.conic_points`), checked where the conic is defined: this needs no
         plane."""
@@ -791,7 +363,7 @@ class _Builder:
             t, fact = None, None
         if user is not None:
             ut, uf = user
-            fname = uf.name if isinstance(uf, _Fact) else uf
+            fname = uf.name if isinstance(uf, Fact) else uf
             if t is None:
                 t, fact = ut, uf
             elif fact is not uf:
@@ -815,11 +387,11 @@ class _Builder:
 
     # --- solids
 
-    def solid_fact(self, f: _Fact):
+    def solid_fact(self, f: Fact):
         """The node a solid fact defines, evaluated with an explicit stack."""
         if f.name in self.solids:
             return self.solids[f.name]
-        busy: dict[str, _Fact] = {}
+        busy: dict[str, Fact] = {}
         values: list = []
         # ops: ('eval', term, fact, is_top) | ('bool', term, fact, is_top) | ('done', fact)
         stack: list[tuple] = [("fact", f, None)]
@@ -861,15 +433,15 @@ class _Builder:
                                        f"(defined on line {ref.line})", t, ff)
                     self.referenced.add(t.value)
                     stack.append(("fact", ref, t, ff))
-                elif t.kind == "term" and t.value in _BOOLEANS:
+                elif t.kind == "term" and t.value in BOOLEANS:
                     if len(t.args) != 2:
                         raise self.err(f"{t.value} takes 2 operands, got {len(t.args)}", t, ff)
                     stack.append(("bool", t, ff, name))
                     stack.append(("eval", t.args[1], ff, False))
                     stack.append(("eval", t.args[0], ff, False))
-                elif t.kind == "term" and t.value in _PRIMS:
+                elif t.kind == "term" and t.value in PRIMS:
                     values.append(self.primitive(t, ff, name))
-                elif t.kind == "term" and (t.value in _CURVES or t.value == "line"):
+                elif t.kind == "term" and (t.value in CURVES or t.value == "line"):
                     raise self.err(f"a curve ({t.value}) where a solid is expected", t, ff)
                 else:
                     raise self.err("expected a solid (union, intersection, difference, lexsolid, "
@@ -882,12 +454,12 @@ class _Builder:
                 if d > MAX_CSG_DEPTH:
                     raise self.err(f"Boolean operations nest more than {MAX_CSG_DEPTH} deep (counted "
                                    "through references); sp reads trees up to that depth", t, ff)
-                node = _BOOLEANS[t.value](a, b, name=name)
+                node = BOOLEANS[t.value](a, b, name=name)
                 self.depth[id(node)] = d
                 values.append(node)
         return values[-1]
 
-    def extras(self, f: _Fact) -> tuple:
+    def extras(self, f: Fact) -> tuple:
         attrs: list[m.Attribute] = []
         seen_attr = False
         for e in f.args[1:]:
@@ -920,7 +492,7 @@ class _Builder:
                            f"got {e.describe()}", e, f)
         return tuple(attrs)
 
-    def primitive(self, t: _T, fact: _Fact, name):
+    def primitive(self, t: Term, fact: Fact, name):
         k = t.value
         a = t.args
         if k == "lexsolid":
@@ -1084,7 +656,7 @@ class _Builder:
             if f.kind == "line":
                 self.line_fact(f)
         for f in self.order:
-            if f.kind == "curve" and isinstance(f.args[0], _T) and f.args[0].value == "polygon":
+            if f.kind == "curve" and isinstance(f.args[0], Term) and f.args[0].value == "polygon":
                 self.curve_fact(f)
         for f in self.order:
             if f.kind == "solid":
@@ -1125,237 +697,3 @@ class _Builder:
 def _fmt(v) -> str:
     return "(" + ", ".join(f"{x:g}" for x in v) + ")"
 
-
-# ---------------------------------------------------------------------------------------- writing
-
-
-def _num(x: float) -> str:
-    x = float(x)
-    if not math.isfinite(x):
-        raise SceneError(f"cannot write the non-finite number {x!r}")
-    return repr(x)
-
-
-def _vec(name: str, v) -> str:
-    return f"{name}({', '.join(_num(x) for x in v)})"
-
-
-_ATOM = re.compile(r"[a-z][A-Za-z0-9_]*\Z")
-
-
-def _check_name(s, what: str) -> str:
-    """A name the writer can write (quoted where it must be): any non-empty text."""
-    if not isinstance(s, str) or not s:
-        raise SceneError(f"{what} {s!r} is not a name (a name is non-empty text)")
-    return s
-
-
-def _check_atom(s: str, what: str, reserved_ok: bool = False) -> str:
-    if not isinstance(s, str) or not _ATOM.match(s) or (s in _RESERVED and not reserved_ok):
-        raise SceneError(f"{what} '{s}' is not a valid .sp name (a lowercase letter, then letters, "
-                         "digits and '_'; not a reserved word)")
-    return s
-
-
-class _Namer:
-    def __init__(self, taken: set[str]):
-        self.taken = set(taken)
-        self.counters: dict[str, int] = {}
-        self.by_id: dict[int, str] = {}
-        self.owner: dict[str, int] = {}
-
-    def name(self, obj, prefix: str) -> tuple[str, bool]:
-        """The name of ``obj`` and whether it is new (not yet written)."""
-        key = id(obj)
-        if key in self.by_id:
-            return self.by_id[key], False
-        nm = getattr(obj, "name", None)
-        if isinstance(nm, str) and nm and self.owner.get(nm, key) == key:
-            chosen = nm
-        else:
-            k = self.counters.get(prefix, 0)
-            while True:
-                k += 1
-                cand = f"{prefix}_{k}"
-                if cand not in self.taken and cand not in self.owner:
-                    break
-            self.counters[prefix] = k
-            chosen = cand
-        self.by_id[key] = chosen
-        self.owner[chosen] = key
-        self.taken.add(chosen)
-        return chosen, True
-
-
-def dumps(assembly: m.Assembly) -> str:
-    """The ``.sp`` text of an assembly (CSG parts only)."""
-    taken: set[str] = set()
-    for p in assembly.parts:
-        _check_name(p.name, "part name")
-        if p.solid is None:
-            raise SceneError(f"part '{p.name}' is a mesh; the .sp format holds CSG parts only "
-                             "(write a mesh format instead)")
-        taken.add(p.name)
-    for o in _unique_nodes(p.solid for p in assembly.parts):
-        for sub in _named_children(o):
-            if getattr(sub, "name", None):
-                taken.add(sub.name)
-        if getattr(o, "name", None):
-            taken.add(o.name)
-    namer = _Namer(set())
-    # part names own themselves first
-    for p in assembly.parts:
-        namer.owner[p.name] = -1
-    out: list[str] = [f"partlist([{', '.join(quote(p.name) for p in assembly.parts)}])."]
-    if assembly.units is not None:
-        out.append(f"units({assembly.units}).")
-    namer.taken |= taken
-    for p in assembly.parts:
-        attrs = ""
-        if p.attributes:
-            attrs = ", attributes([" + ", ".join(_attr(a) for a in p.attributes) + "])"
-        top = p.solid
-        pending: list = []
-        if top.name == p.name or top.name is None or id(top) in namer.by_id or \
-                (top.name in namer.owner and namer.owner[top.name] not in (id(top),)):
-            if id(top) in namer.by_id:
-                out.append(f"{quote(p.name)}({quote(namer.by_id[id(top)])}{attrs}).")
-            else:
-                namer.by_id[id(top)] = p.name
-                namer.owner[p.name] = id(top)
-                out.append(f"{quote(p.name)}({_body(top, namer, pending)}{attrs}).")
-        else:
-            ref, new = namer.name(top, "subpart")
-            out.append(f"{quote(p.name)}({quote(ref)}{attrs}).")
-            if new:
-                pending.append((ref, top))
-        _emit(pending, namer, out)
-    return "\n".join(out) + "\n"
-
-
-def _unique_nodes(roots):
-    """Every node of the trees once, depth-first (a subtree shared by many parents, or used twice
-    by one, is visited once: ``m.walk`` would visit it once per path, exponentially often)."""
-    seen: set[int] = set()
-    stack = list(roots)[::-1]
-    while stack:
-        n = stack.pop()
-        if id(n) in seen:
-            continue
-        seen.add(id(n))
-        yield n
-        if isinstance(n, m.Boolean):
-            stack.append(n.b)
-            stack.append(n.a)
-
-
-def write(assembly: m.Assembly, path) -> None:
-    """Write an assembly as ``.sp`` (atomically: a temporary file, then a rename)."""
-    from ..io import atomic_write
-    atomic_write(Path(path), dumps(assembly).encode())
-
-
-def _attr(a: m.Attribute) -> str:
-    # inside attributes([...]) any atom reads back, reserved words included (size(3), type(m6))
-    _check_atom(a.name, "attribute", reserved_ok=True)
-    if not a.args:
-        return a.name
-    args = []
-    for x in a.args:
-        if isinstance(x, str):
-            args.append(_check_atom(x, "attribute argument", reserved_ok=True))
-        elif isinstance(x, (int, float)) and not isinstance(x, bool):
-            args.append(_num(x))
-        else:
-            raise SceneError(f"attribute '{a.name}' has the argument {x!r}; .sp attributes hold names "
-                             "and numbers")
-    return f"{a.name}({', '.join(args)})"
-
-
-def _named_children(o):
-    if isinstance(o, m.LexSolid):
-        yield o.curve
-        yield from _curve_children(o.curve)
-    elif isinstance(o, m.RevSolid):
-        yield o.axis
-        yield o.curve
-        yield from _curve_children(o.curve)
-
-
-def _curve_children(c):
-    if isinstance(c, m.Polygon):
-        yield from c.lines
-    elif isinstance(c, m.Composite):
-        for s in c.curves:
-            yield s
-            yield from _curve_children(s)
-
-
-def _emit(pending: list, namer: _Namer, out: list[str]) -> None:
-    """Write the pending (name, entity) facts depth-first, in pre-order, iteratively."""
-    stack = list(reversed(pending))
-    while stack:
-        name, obj = stack.pop()
-        kids: list = []
-        out.append(f"{quote(name)}({_body(obj, namer, kids)}).")
-        stack.extend(reversed(kids))
-
-
-def _body(obj, namer: _Namer, kids: list) -> str:
-    """The text of one entity with its operands as references; new operands go to ``kids``."""
-
-    def ref(x, prefix):
-        nm, new = namer.name(x, prefix)
-        if new:
-            kids.append((nm, x))
-        return quote(nm)
-
-    if isinstance(obj, m.Boolean):
-        op = {m.Union: "union", m.Intersection: "intersection", m.Difference: "difference"}[type(obj)]
-        return f"{op}({ref(obj.a, 'subpart')}, {ref(obj.b, 'subpart')})"
-    if isinstance(obj, m.LexSolid):
-        return f"lexsolid({ref(obj.curve, 'curve')}, {', '.join(_num(x) for x in obj.vector)})"
-    if isinstance(obj, m.RevSolid):
-        return (f"revsolid({ref(obj.axis, 'line')}, {ref(obj.curve, 'curve')}, "
-                f"{_num(obj.start_angle)}, {_num(obj.end_angle)})")
-    if isinstance(obj, m.Line):
-        return f"{_vec('start', obj.start)}, {_vec('end', obj.end)}"
-    if isinstance(obj, m.Polygon):
-        return f"polygon([{', '.join(ref(ln, 'line') for ln in obj.lines)}])"
-    if isinstance(obj, m.Circle):
-        s = f"circarc({_vec('center', obj.center)}, radius({_num(obj.radius)})"
-        if obj.normal is not None:
-            s += f", {_vec('normal', obj.normal)}"
-        return s + ")"
-    if isinstance(obj, m.Conic):
-        s = (f"conicarc(type({obj.kind}), coefficients({', '.join(_num(x) for x in obj.coefficients)}), "
-             f"{_vec('locus', obj.locus)}")
-        if obj.normal is not None:
-            s += f", {_vec('normal', obj.normal)}"
-        if obj.start is not None:
-            s += f", {_vec('start', obj.start)}, {_vec('end', obj.end)}"
-        return s + ")"
-    if isinstance(obj, m.Composite):
-        items = [ref(s, "line" if isinstance(s, m.Line) else "curve") for s in obj.curves]
-        return f"composite([{', '.join(items)}])"
-    if isinstance(obj, m.Block):
-        return (f"block({_vec('size', obj.size)}, {_vec('corner', obj.corner)}, "
-                f"{_vec('xaxis', obj.x_axis)}, {_vec('zaxis', obj.z_axis)})")
-    if isinstance(obj, m.Wedge):
-        return (f"wedge({_vec('size', obj.size)}, topx({_num(obj.top_x)}), {_vec('corner', obj.corner)}, "
-                f"{_vec('xaxis', obj.x_axis)}, {_vec('zaxis', obj.z_axis)})")
-    if isinstance(obj, m.Cylinder):
-        return (f"cylinder(height({_num(obj.height)}), radius({_num(obj.radius)}), "
-                f"{_vec('center', obj.center)}, {_vec('axis', obj.axis)})")
-    if isinstance(obj, m.ConeFrustum):
-        return (f"cone(height({_num(obj.height)}), radius({_num(obj.radius)}), "
-                f"topradius({_num(obj.top_radius)}), {_vec('center', obj.center)}, {_vec('axis', obj.axis)})")
-    if isinstance(obj, m.Sphere):
-        return f"sphere(radius({_num(obj.radius)}), {_vec('center', obj.center)})"
-    if isinstance(obj, m.Torus):
-        return (f"torus(major({_num(obj.major)}), minor({_num(obj.minor)}), {_vec('center', obj.center)}, "
-                f"{_vec('axis', obj.axis)})")
-    if isinstance(obj, m.Ellipsoid):
-        return (f"ellipsoid({_vec('lengths', obj.lengths)}, {_vec('center', obj.center)}, "
-                f"{_vec('xaxis', obj.x_axis)}, {_vec('zaxis', obj.z_axis)})")
-    raise SceneError(f"cannot write {type(obj).__name__} to .sp")

@@ -1,21 +1,6 @@
-"""The sequence search: which part next, along what, with which planner.
-
-Disassembly follows the seed's procedure. Choose an approach direction (the one shared by the most
-principal axes; later, the one along which the most parts can leave), find the visible parts from
-it, frontmost first, and try to remove them toward the robot; a failed try records its blockers
-(previous experience) so that the part is not tried again until they have left. When one face is
-exhausted, turn to the next best direction. When no straight move frees any part, costlier
-planners (axis-path, OMPL) are tried in order of cost; when none frees a single part, groups of
-parts that can only leave together are found (sink components of the blocking graph) and moved as
-one rigid body or reported. Removal is monotone (a part that can leave now can leave after others
-have left), so the search is about the *quality* of the order, in this priority: feasibility, few
-changes of approach direction, visible and frontmost parts first, short paths.
-
-An assembly is the disassembly reversed. A repair removes only what must go to free the target(s)
-and puts it all back.
-
-This module receives planner objects (found through the ``sp.planners`` entry points) and never
-imports the ``planners`` package.
+"""The search itself (:class:`Search`): approach directions, visible parts, straight tries,
+the costlier planners by iterative deepening, groups, and the plan it makes. What is left when
+it stops, and why, is :mod:`.outcomes`; repairs are :mod:`.repair`.
 """
 
 from __future__ import annotations
@@ -23,221 +8,24 @@ from __future__ import annotations
 import logging
 import math
 import time
-from dataclasses import dataclass, field
 
 import numpy as np
 
-from . import geometry as g
-from . import heuristics as h
-from .errors import PlanInterrupted, PlanningError
-from .model import Assembly
-from .plan import Plan, Step, Unresolved
-from .query import (DEFAULT_CHAIN, DEFAULT_PLAN_TIME_LIMIT, DEFAULT_QUERY_TIME_LIMIT, SAMPLING_COST,
-                    RemovalQuery, RemovalResult, Status, load_planners)
+from .. import geometry as g
+from .. import heuristics as h
+from ..model import Assembly
+from ..plan import Action, Operation, Plan, Reason, Step, Unresolved
+from ..query import SAMPLING_COST, RemovalQuery, RemovalResult, Status
+from .options import Event, PlanOptions
+from .outcomes import Outcomes, sink_components
+from .repair import Repair
 
-__all__ = ["plan", "PlanOptions", "Event", "MESH_TOLERANCE_STEPS"]
+__all__ = ["Search", "PresentView"]
 
 log = logging.getLogger("sp")
 
-#: For an assembly with mesh parts and no ``tolerance`` given: the contact tolerances tried in
-#: turn, as multiples of the default (1e-4 of the model's diagonal), while parts are left "not
-#: found". Meshes carry no exact geometry: tessellated contacts and zero-clearance fits (a ring
-#: on a rod, a pin in its bore) often pass only with some slack. The largest, 3.2e-3 of the
-#: diagonal, stays well below ``sp check``'s cap of 1/100. The plan states the tolerance it is
-#: valid at; the steps found at a finer one are valid there too (coarser erosion only shrinks the
-#: parts). Each step gets an equal share of the part budget.
-MESH_TOLERANCE_STEPS = (1.0, 8.0, 32.0)
 
-
-@dataclass(frozen=True)
-class Event:
-    """Progress of the search, for front ends: ``kind`` is ``"start"`` (``total`` parts),
-    ``"approach"``, ``"try"``, ``"step"``, ``"unresolved"`` or ``"done"``."""
-
-    kind: str
-    part: str | tuple[str, ...] | None = None
-    planner: str | None = None
-    direction: np.ndarray | None = None
-    done: int = 0
-    total: int = 0
-    query_left: float | None = None
-    """For ``"try"``: the seconds this try may take (the part's budget left, or less)."""
-    plan_left: float | None = None
-    """Seconds left of the plan's budget (None: no limit)."""
-
-
-@dataclass(frozen=True)
-class PlanOptions:
-    """Options of :func:`plan` (every field is a keyword argument of :func:`plan`)."""
-
-    operation: str = "disassembly"
-    """``"disassembly"``, ``"assembly"`` or ``"repair"``."""
-    target: str | tuple[str, ...] | None = None
-    """For a repair: the part(s) to replace."""
-    planners: tuple[str, ...] = DEFAULT_CHAIN
-    """The planner chain, cheapest first (names from the ``sp.planners`` entry points)."""
-    planner_settings: dict = field(default_factory=dict)
-    time_limit: float | None = DEFAULT_PLAN_TIME_LIMIT
-    """Seconds for the whole plan (``sp plan --plan-time-limit``); None: no limit on the plan."""
-    query_time_limit: float = DEFAULT_QUERY_TIME_LIMIT
-    """Seconds each part query may take, all planners together (``sp plan --time-limit``): the
-    budget of one part with the present parts fixed; it starts again when a part leaves."""
-    paths: int = 1
-    """Removal paths kept per step (``sp plan --paths K``): the one taken and up to ``K - 1``
-    alternatives with distinct exits (:meth:`_Search.alternatives`), for a robot that cannot reach
-    the first."""
-    first_slice: float = 10.0
-    """Seconds of a sampling planner's (OMPL's) first run on a part; each later round doubles it,
-    within the part's budget (iterative deepening, see :meth:`_Search.costly_step`)."""
-    tolerance: float | None = None
-    seed: int = 0
-    use_experience: bool = True
-    """Previous experience (a baseline turns it off: every candidate is retried in every pass)."""
-    broadphase: bool = True
-    robot: object | None = None
-    """A :class:`sp.robot.ReachChecker` to require robot reach for every move, or None."""
-    scene: str | None = None
-    check: bool = False
-    """Re-validate the plan with :func:`sp.plan.check` before returning it; a plan that fails is an
-    error (the CLI turns this on)."""
-    reproducible: bool = False
-    """Leave measurements out of ``stats`` (times written as 0.0 and the collision-check counters
-    as 0, with ``"reproducible": true``) so that the same scene, options and seed give the same plan
-    file byte for byte. The counters are measurements where a sampling planner's stage ends on its
-    share of the time: how much it checked by then depends on the machine."""
-
-
-def plan(assembly: Assembly, *, progress=None, planner_objects=None, **options) -> Plan:
-    """Plan a disassembly, assembly or repair of ``assembly``.
-
-    Keyword options are the fields of :class:`PlanOptions`. ``progress`` is called with an
-    :class:`Event` as the search goes. ``planner_objects`` may give planner instances directly
-    (otherwise they are loaded by name from the ``sp.planners`` entry points).
-    """
-    try:
-        opts = PlanOptions(**options)
-    except TypeError as e:
-        raise PlanningError(f"unknown plan option: {e}") from None
-    if opts.operation not in ("disassembly", "assembly", "repair"):
-        raise PlanningError(f"operation must be disassembly, assembly or repair, not {opts.operation!r}")
-    targets: tuple[str, ...] = ()
-    if opts.operation == "repair":
-        if opts.target is None:
-            raise PlanningError("a repair needs a target part (--target PART)")
-        targets = (opts.target,) if isinstance(opts.target, str) else tuple(opts.target)
-        unknown = [t for t in targets if t not in assembly.names]
-        if unknown:
-            raise PlanningError(f"unknown target part {', '.join(unknown)}; parts are "
-                                f"{', '.join(assembly.names)}")
-    elif opts.target is not None:
-        raise PlanningError("--target is only for --op repair")
-    if opts.time_limit is not None and not opts.time_limit > 0:
-        raise PlanningError("time limit must be positive")
-    if not (isinstance(opts.paths, int) and not isinstance(opts.paths, bool) and 1 <= opts.paths <= 32):
-        raise PlanningError(f"paths must be a whole number from 1 to 32, not {opts.paths!r}")
-    for what, v in (("query time limit", opts.query_time_limit), ("first slice", opts.first_slice)):
-        if not (isinstance(v, (int, float)) and v > 0):
-            raise PlanningError(f"{what} must be positive")
-    planners = list(planner_objects) if planner_objects is not None else \
-        load_planners(opts.planners, opts.planner_settings)
-    if not planners:
-        raise PlanningError("no planner in the chain")
-    planners.sort(key=lambda p: p.cost)
-    from .world import World
-
-    def world_at(tolerance):
-        try:
-            w = World(assembly, tolerance=tolerance, broadphase=opts.broadphase)
-        except ValueError as e:
-            raise PlanningError(str(e)) from None
-        gross = w.gross_overlap_message()
-        if gross:
-            where = f"{opts.scene}: " if opts.scene else ""
-            raise PlanningError(where + gross)
-        return w
-
-    world = world_at(opts.tolerance)
-    # meshes carry no exact geometry: with no tolerance given, a part not found at the default is
-    # tried again at coarser ones (MESH_TOLERANCE_STEPS), each with its share of the part budget
-    ladder = [world.tolerance]
-    if opts.tolerance is None and opts.operation != "repair" and any(p.mesh is not None for p in assembly.parts):
-        ladder = [world.tolerance * f for f in MESH_TOLERANCE_STEPS]
-    from dataclasses import replace as _replace
-    rung_opts = _replace(opts, query_time_limit=opts.query_time_limit / len(ladder)) if len(ladder) > 1 else opts
-    s = _Search(assembly, rung_opts, planners, world, progress)
-    s.last_rung = len(ladder) == 1
-    try:
-        result = s.run(targets)
-        for k, tol in enumerate(ladder[1:], 2):
-            if result.complete or s.timed_out or s.time_up() or \
-                    not any(u.reason == "not-found" for u in result.unresolved):
-                break
-            log.warning("%s: %d part%s not found at tolerance %.3g; trying again at %.3g (the plan is "
-                        "valid at the tolerance it states)", opts.scene or "the scene", len(result.unresolved),
-                        "s" if len(result.unresolved) != 1 else "", s.world.tolerance, tol)
-            s = _Search(assembly, rung_opts, planners, world_at(tol), progress, carry=s)
-            s.last_rung = k == len(ladder)
-            result = s.run(targets)
-    except KeyboardInterrupt:
-        partial = s.partial()
-        if opts.check:
-            _self_check(assembly, partial, s.tried)
-        raise PlanInterrupted(partial) from None
-    if opts.check:
-        _self_check(assembly, result, s.tried)
-    return result
-
-
-def _self_check(assembly, result: Plan, tried: dict | None = None) -> None:
-    """Check ``result`` independently (:func:`sp.plan.check`); a plan that fails is a
-    PlanningError. A Ctrl-C during the check raises PlanInterrupted with the part of the plan that
-    the check had verified (:func:`_verified_part`), so that what is written still passes
-    ``sp check``."""
-    from .plan import check
-    verified = [0]
-
-    def on_verified(k: int) -> None:
-        verified[0] = k
-
-    try:
-        rep = check(assembly, result, on_verified=on_verified)
-    except KeyboardInterrupt:
-        raise PlanInterrupted(_verified_part(assembly, result, verified[0], tried or {})) from None
-    if not rep.ok:
-        raise PlanningError("the plan failed its own independent check; it was not written:\n  "
-                            + "\n  ".join(rep.problems))
-
-
-def _verified_part(assembly, result: Plan, k: int, tried: dict) -> Plan:
-    """The part of ``result`` whose first ``k`` steps :func:`sp.plan.check` verified, as a plan
-    marked incomplete, the parts it no longer handles unresolved (``"timeout"``, as after any
-    interruption).
-
-    A disassembly keeps its first ``k`` steps and a repair the removals among them (a partial
-    repair puts nothing back, as :meth:`_Search.partial` does). An assembly keeps its steps only
-    when all were verified: its check inserts parts from the core outwards, and a partial assembly
-    (plan-format.md, ``sp check``) starts from its unresolved parts, all present, so no shorter
-    prefix of it can be written. With every step verified, the plan is kept whole (the check was
-    interrupted in its last, bookkeeping part)."""
-    from dataclasses import replace
-    steps = tuple(result.steps)
-    if k >= len(steps):
-        return replace(result, complete=False)
-    if result.operation == "disassembly":
-        keep = steps[:k]
-    elif result.operation == "repair":
-        keep = tuple(st for st in steps[:k] if st.action == "remove")
-    else:
-        keep = ()
-    handled = {p for st in keep for p in st.parts}
-    unresolved = [u for u in result.unresolved if not handled & set(u.parts)]
-    listed = {p for u in unresolved for p in u.parts}
-    unresolved += [Unresolved((p,), "timeout", (), tuple(tried.get(p, ())))
-                   for p in assembly.names if p not in handled and p not in listed]
-    return replace(result, steps=keep, unresolved=tuple(unresolved), complete=False)
-
-
-class _Search:
+class Search(Outcomes, Repair):
     def __init__(self, asm: Assembly, opts: PlanOptions, planners: list, world, progress, carry=None):
         """``carry``: an earlier search of the same plan, at a finer tolerance, whose steps (valid
         here too: a coarser tolerance erodes the parts further), clock, counters and records this
@@ -274,7 +62,7 @@ class _Search:
         self.tried: dict[str, list[str]] = {n: [] for n in self.names}
         self.changes = 0
         self.timed_out = False
-        self.present_view = _PresentView(world)
+        self.present_view = PresentView(world)
         self.tolerances = [world.tolerance]
         self.last_rung = True
         """False while a coarser tolerance is still to be tried (:func:`plan`'s ladder)."""
@@ -409,7 +197,7 @@ class _Search:
     def remove(self, part, r: RemovalResult, approach) -> None:
         parts = (part,) if isinstance(part, str) else tuple(part)
         alternatives = self.alternatives(part, r, approach) if self.opts.paths > 1 else ()
-        step = Step(part, "remove", np.asarray(r.path, dtype=float), r.planner,
+        step = Step(part, Action.REMOVE, np.asarray(r.path, dtype=float), r.planner,
                     None if approach is None else np.asarray(approach, dtype=float),
                     alternatives=alternatives)
         if self.opts.robot is not None:
@@ -664,14 +452,15 @@ class _Search:
 
         With two parts left, removing either is the same relative motion (the other held still):
         the first spends its whole budget, every round, before the second gets its turn, and the
-        second gets only the deterministic planners, and only at the last tolerance of
-        :func:`plan`'s ladder (the cheap planners' failures on the second would only delay the
-        costly one that frees the first, or the coarser tolerance)."""
+        second gets its turn only at the last tolerance of :func:`plan`'s ladder (before that, a
+        coarser tolerance is the better use of the time). Its turn has every planner: a sampling
+        planner's difficulty is not the same from both sides (the goal is the moving part's box
+        outside the boundary, and the two parts differ in size and shape)."""
         order = self.visible_order(approach, present) if approach is not None else list(present)
         if len(order) == 2:
             # the first part's whole budget first, then the second's deterministic planners
             first = [(planner, order[0]) for planner in self.costly]
-            second = [(planner, order[1]) for planner in self.costly if planner.cost < SAMPLING_COST]
+            second = [(planner, order[1]) for planner in self.costly]
             if self._deepen(first, order, present, approach):
                 return True
             # at a tolerance with a coarser one still to come, the coarser one is the better use of
@@ -688,7 +477,7 @@ class _Search:
         while True:
             ran = False
             if rnd > 0:
-                met = {p: len(self._blockers_of(p, frozenset(present))) for p in order}
+                met = {p: len(self.blockers_of(p, frozenset(present))) for p in order}
                 # the sampling planners first (more time helps them most), then the rest by cost
                 tries = sorted(tries, key=lambda t: (met[t[1]], t[0].cost < SAMPLING_COST))
             for planner, p in tries:
@@ -745,7 +534,7 @@ class _Search:
             if self.time_up():
                 return False
             graph = self.blocking_graph(d, present)
-            for comp in _sink_components(graph, present):
+            for comp in sink_components(graph, present):
                 if len(comp) < 2 or len(comp) == len(present):
                     continue
                 group = tuple(p for p in present if p in comp)
@@ -757,225 +546,27 @@ class _Search:
                     return True
         return False
 
-    def entry(self, parts, reason: str, blocked_by=(), cycle=()) -> Unresolved:
-        """An unresolved entry with what was tried on its parts: the labels of the tries, the
-        planners that ran, their seconds and collision checks."""
-        parts = tuple(parts)
-        tried = tuple(dict.fromkeys(t for p in parts for t in self.tried[p]))
-        planners = tuple(dict.fromkeys(n for p in parts for n in self.work[p]["planners"]))
-        seconds = 0.0 if self.opts.reproducible else sum(self.work[p]["seconds"] for p in parts)
-        checks = 0 if self.opts.reproducible else sum(self.work[p]["checks"] for p in parts)
-        return Unresolved(parts, reason, tuple(blocked_by), tried, planners, round(seconds, 6), checks,
-                          tuple(cycle))
-
-    def unresolved(self, present, stop_when_removed) -> list[Unresolved]:
-        """What is left, and why (plan-format.md). "inseparable" only where it is shown: every
-        part of the set is locked (:meth:`locked`: each small motion of it collides) and the set
-        is all that is left or a set no straight move of its own parts leaves. A fastening that
-        deadlocks with the geometry is "blocked", with the cycle. Everything else is "not-found":
-        not found within the budget by the planners tried, which proves nothing."""
-        out: list[Unresolved] = []
-        if not present:
-            return out
-        ps = frozenset(present)
-        if self.timed_out:
-            return [self.entry((p,), "timeout") for p in present]
-        seen: set[str] = set()
-        free_somewhere = {k[0] for k in self.free}
-        for p in present:
-            # free to leave along some direction, but the robot could not do it
-            if p in self.unreachable and (p in free_somewhere or not self._blockers_of(p, ps)):
-                out.append(self.entry((p,), "unreachable"))
-                seen.add(p)
-        union_graph = {p: self._blockers_of(p, ps) for p in present}
-        cycles = self.fastening_cycles(present)
-        rest = [p for p in present if p not in seen]
-        locked = {p for p in rest if p not in cycles and self.locked(p)}
-        if len(rest) >= 2 and set(rest) <= locked:
-            out.append(self.entry(rest, "inseparable"))
-            return out
-        for comp in _sink_components(union_graph, rest):
-            members = tuple(p for p in rest if p in comp)
-            if len(members) >= 2 and set(members) <= locked:
-                out.append(self.entry(members, "inseparable", sorted(
-                    set().union(*(union_graph[p] for p in members)) - set(members))))
-                seen |= set(members)
-        for p in present:
-            if p in seen:
-                continue
-            if p in cycles:
-                out.append(self.entry((p,), "blocked", sorted(union_graph[p] | set(self.holders(p))),
-                                      cycles[p]))
-            else:
-                reason = "unreachable" if p in self.unreachable else "not-found"
-                out.append(self.entry((p,), reason, sorted(union_graph[p])))
-        return out
-
-    def locked(self, part: str) -> bool:
-        """Whether every small motion of ``part`` collides with the present parts: translations
-        by twice the tolerance along 26 directions (the cube's faces, edges and corners) and turns
-        both ways about the three world axes through its centre by the angle that moves a point at
-        half its smallest extent from the centre by four times the tolerance. A part that only
-        touches its neighbours is never locked (it can leave the contact); one caged on every side
-        is."""
-        w = self.world
-        step = 2.0 * w.tolerance
-        box = w.part_box(part)
-        c = box.center
-        radius = max(0.25 * float(np.min(box.size)), 1e-300)  # step / radius: the angle
-        dirs = [np.array([x, y, z], dtype=float) for x in (-1, 0, 1) for y in (-1, 0, 1) for z in (-1, 0, 1)
-                if (x, y, z) != (0, 0, 0)]
-        for d in dirs:
-            if w.is_valid(part, g.pose(step * g.unit(d))):
-                return False
-        for k in range(3):
-            for sgn in (1.0, -1.0):
-                q = g.quat_from_axis_angle(np.eye(3)[k], sgn * step / radius)
-                t = c - g.quat_matrix(q) @ c
-                if w.is_valid(part, g.pose(t, q)):
-                    return False
-        return True
-
-    def fastening_cycles(self, present) -> dict[str, tuple[str, ...]]:
-        """Parts on a deadlock between a fastening and the geometry (a held part blocks its own
-        fastener): part -> the links of its cycle, e.g. ``("lid held by bolt1", "bolt1 blocked by
-        lid")`` (:func:`sp.heuristics.fastening_cycles`, from each present part's complete
-        straight-move blockers, one set per direction tried)."""
-        ps = frozenset(present)
-        held = {p: self.holders(p) for p in present if self.holders(p)}
-        if not held:
-            return {}
-        moves = {p: [self.exp.failures[k].blockers & ps for k in self.exp.of_part(p)
-                     if k[1] == "straight" and self.exp.failures[k].complete] for p in present}
-        out: dict[str, tuple[str, ...]] = {}
-        for cyc in h.fastening_cycles(held, moves):
-            links = tuple(f"{a} {rel} {b}" for a, rel, b in cyc)
-            for a, _, _ in cyc:
-                out.setdefault(a, links)
-        return out
-
-    def _blockers_of(self, p, present) -> frozenset[str]:
-        b: set[str] = set()
-        for key in self.exp.of_part(p):
-            b |= self.exp.failures[key].blockers & present
-        return frozenset(b)
-
     # ------------------------------------------------------------------ repair
-
-    def needed(self, target: str) -> list[tuple[str, np.ndarray]] | None:
-        """The parts that must leave before ``target`` (and the direction each leaves along), found
-        from the complete blockers of straight moves with everything present; removal order."""
-        memo: dict[str, tuple | None] = {}
-        budget = [4 * len(self.names) * len(self.approaches) + 64]
-
-        def dirs_for(p):
-            out = list(self.dirs[p])
-            for d in self.approaches:
-                if all(h.direction_key(d) != h.direction_key(x) for x in out):
-                    out.append(d)
-            return out
-
-        def need(p, stack) -> tuple | None:
-            if p in memo:
-                return memo[p]
-            best = None
-            for d in dirs_for(p):
-                budget[0] -= 1
-                if budget[0] < 0:
-                    return None
-                r = self.try_straight(p, d, geometry_only=True)
-                held = frozenset(self.holders(p))
-                if r is None:
-                    blockers = self.exp.blockers((p, "straight", h.direction_key(d))) | held
-                elif r.found and not held:
-                    best = (frozenset(), d, ())
-                    break
-                else:
-                    blockers = (frozenset() if r.found else r.blockers) | held
-                if blockers & stack:
-                    continue
-                acc = set(blockers)
-                order: list = []
-                ok = True
-                for b in sorted(blockers, key=self.names.index):
-                    nb = need(b, stack | {p})
-                    if nb is None:
-                        ok = False
-                        break
-                    acc |= nb[0]
-                    for item in nb[2]:
-                        if item[0] not in [o[0] for o in order]:
-                            order.append(item)
-                    if b not in [o[0] for o in order]:
-                        order.append((b, nb[1]))
-                if ok and (best is None or len(acc) < len(best[0])):
-                    best = (frozenset(acc), d, tuple(order))
-            memo[p] = best
-            return best
-
-        res = need(target, frozenset())
-        if res is None:
-            return None
-        return list(res[2]) + [(target, res[1])]
-
-    def repair(self, targets: tuple[str, ...]) -> tuple[list[Unresolved], bool]:
-        self.unreachable = {}
-        self.progress(Event("start", total=len(self.names)))
-        seq: list[tuple[str, np.ndarray]] = []
-        for t in targets:
-            if not self.world.present_mask[self.world.index[t]]:
-                continue
-            got = self.needed(t)
-            if got is None:
-                seq = []
-                break
-            for item in got:
-                if item[0] not in [s[0] for s in seq]:
-                    seq.append(item)
-        ok = bool(seq)
-        if ok:
-            for p, d in seq:
-                r = self.try_straight(p, d)
-                if r is None or not r.found or not self.reach_ok(p, r):
-                    ok = False
-                    break
-                self.remove(p, r, d)
-        if not ok:
-            # reset and fall back to the general search, stopping when the targets are out
-            for s in self.steps:
-                for p in s.parts:
-                    self.world.add(p)
-            self.steps.clear()
-            self.exp = h.Experience(enabled=self.opts.use_experience)
-            unresolved = self.disassemble(stop_when_removed=frozenset(targets))
-            if unresolved:
-                return unresolved, False
-        removed = list(self.steps)
-        for s in reversed(removed):
-            self.steps.append(s.reversed())
-            for p in s.parts:
-                self.world.add(p)
-        return [], True
 
     # ------------------------------------------------------------------ run
 
     def partial(self) -> Plan:
         """The plan found so far (after an interruption): the remaining parts are unresolved."""
         present = self.present_list()
-        unresolved = [self.entry((p,), "timeout") for p in present]
+        unresolved = [self.entry((p,), Reason.TIMEOUT) for p in present]
         steps = list(self.steps)
         op = self.opts.operation
-        if op == "repair":
+        if op == Operation.REPAIR:
             # only the removals found so far; nothing has been put back yet
-            steps = [st for st in steps if st.action == "remove"]
-        return self._finish(op if op != "repair" else "repair", steps, unresolved, False,
+            steps = [st for st in steps if st.action is Action.REMOVE]
+        return self._finish(op, steps, unresolved, False,
                             self._targets)
 
     def run(self, targets: tuple[str, ...]) -> Plan:
         self.groups: list[tuple[str, ...]] = []
         self._targets = targets
         op = self.opts.operation
-        if op == "repair":
+        if op == Operation.REPAIR:
             unresolved, complete = self.repair(targets)
             complete = complete and not unresolved
         else:
@@ -1015,18 +606,18 @@ class _Search:
                 stats[key] = 0
             if "reach" in stats:
                 stats["reach"]["seconds"] = 0.0
-        plan = Plan(op if op != "assembly" else "disassembly", tuple(steps), w.tolerance,
+        plan = Plan(op if op != Operation.ASSEMBLY else Operation.DISASSEMBLY, tuple(steps), w.tolerance,
                     w.boundary, complete, tuple(unresolved), self.opts.scene,
-                    (targets[0] if len(targets) == 1 else targets) if op == "repair" else None,
+                    (targets[0] if len(targets) == 1 else targets) if op == Operation.REPAIR else None,
                     stats, self.asm.units,
                     tuple((a, b, float(d)) for (a, b), d in sorted(w.allowances.items())))
-        if op == "assembly":
+        if op == Operation.ASSEMBLY:
             plan = plan.assembly()
         self.progress(Event("done", done=len(self.steps), total=len(self.names)))
         return plan
 
 
-class _PresentView:
+class PresentView:
     """``name in view``: whether the part is present in the world (no set is built)."""
 
     def __init__(self, world):
@@ -1036,57 +627,3 @@ class _PresentView:
     def __contains__(self, name) -> bool:
         i = self.index.get(name)
         return i is not None and bool(self.mask[i])
-
-
-def _sink_components(graph: dict[str, frozenset[str]], order: list[str]) -> list[set[str]]:
-    """Strongly connected components of ``graph`` (edges p -> its blockers) that no edge leaves
-    (Tarjan's algorithm, iterative)."""
-    index: dict[str, int] = {}
-    low: dict[str, int] = {}
-    on: set[str] = set()
-    stack: list[str] = []
-    comps: list[set[str]] = []
-    counter = [0]
-    for root in order:
-        if root in index:
-            continue
-        work = [(root, iter(sorted(graph.get(root, ()), key=order.index)))]
-        index[root] = low[root] = counter[0]
-        counter[0] += 1
-        stack.append(root)
-        on.add(root)
-        while work:
-            v, it = work[-1]
-            advanced = False
-            for w in it:
-                if w not in graph:
-                    continue
-                if w not in index:
-                    index[w] = low[w] = counter[0]
-                    counter[0] += 1
-                    stack.append(w)
-                    on.add(w)
-                    work.append((w, iter(sorted(graph.get(w, ()), key=order.index))))
-                    advanced = True
-                    break
-                if w in on:
-                    low[v] = min(low[v], index[w])
-            if advanced:
-                continue
-            work.pop()
-            if work:
-                low[work[-1][0]] = min(low[work[-1][0]], low[v])
-            if low[v] == index[v]:
-                comp = set()
-                while True:
-                    x = stack.pop()
-                    on.discard(x)
-                    comp.add(x)
-                    if x == v:
-                        break
-                comps.append(comp)
-    sinks = []
-    for c in comps:
-        if all(graph.get(p, frozenset()) <= c for p in c):
-            sinks.append(c)
-    return sinks
