@@ -17,7 +17,7 @@ the search's state; it answers:
 - ``BLOCKED`` with the ``blockers`` it met (``complete=True`` only if, once they have all left,
   the same try is sure to succeed);
 - ``TIMEOUT`` when its budget ran out first;
-- ``INVALID_START`` when the part collides where it is (the kit's :func:`planners.kit.refusal`
+- ``INVALID_START`` when the part collides where it is (the kit's :func:`planners.kit.begin`
   answers that, and refuses groups of parts, which move straight only).
 
 Everything else a planner needs is in :mod:`planners.kit`: :class:`planners.kit.Budget` (the
@@ -57,7 +57,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from planners.kit import Budget, check_path, direction_label, query_directions, refusal, straight_exit
+from planners.kit import Budget, begin, check_path, direction_label, query_directions, straight_exit
 from sp.query import RemovalQuery, RemovalResult, Status
 
 __all__ = ["LiftThenSlide"]
@@ -87,8 +87,8 @@ class LiftThenSlide:
     cost = 15
 
     def plan(self, query: RemovalQuery) -> RemovalResult:
-        budget = Budget.of(query, self.max_seconds)      # the deadline and the counters
-        refused = refusal(self.name, query, budget.t0)   # a group, or a part that collides already
+        # the deadline and the counters; an answer at once for a group or a part that collides already
+        budget, refused = begin(self.name, query, self.max_seconds)
         if refused is not None:
             return refused
         world, part = query.world, query.part

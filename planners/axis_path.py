@@ -32,7 +32,7 @@ from sp import geometry as g
 from sp.errors import PlanningError
 from sp.query import RemovalQuery, RemovalResult, Status
 
-from .kit import Budget, check_path, fine_resolution, query_directions, refusal
+from .kit import begin, check_path, fine_resolution, query_directions
 
 __all__ = ["AxisPathPlanner", "slide", "exit_distance_from"]
 
@@ -151,12 +151,10 @@ class AxisPathPlanner:
     # ------------------------------------------------------------------ protocol
 
     def plan(self, query: RemovalQuery) -> RemovalResult:
-        budget = Budget.of(query, self.max_seconds)
-        world = query.world
-        part = query.part
-        refused = refusal(self.name, query, budget.t0)
+        budget, refused = begin(self.name, query, self.max_seconds)
         if refused is not None:
             return refused
+        world, part = query.world, query.part
         dirs = self._directions(query)
         result = None
         checks = 0  # this planner's own tally: the start pose checked by refusal is not counted

@@ -46,8 +46,8 @@ import numpy as np
 from sp import geometry as g
 from sp.query import RemovalQuery, RemovalResult, Status
 
-from .kit import (Budget, check_path, direction_label, exit_direction, fine_resolution, refusal, shortcut,
-                  straight_exit)
+from .kit import (Budget, begin, check_path, direction_label, exit_direction, fine_resolution, shortcut,
+    straight_exit)
 
 __all__ = ["FollowPlanner", "trace_centreline", "fit_circle"]
 
@@ -264,14 +264,12 @@ class FollowPlanner:
     cost = 5
 
     def plan(self, query: RemovalQuery) -> RemovalResult:
-        budget = Budget.of(query)
-        world = query.world
-        part = query.part
-        tried: list[str] = []
-        blockers: set[str] = set()
-        refused = refusal(self.name, query, budget.t0)
+        budget, refused = begin(self.name, query)
         if refused is not None:
             return refused
+        world, part = query.world, query.part
+        tried: list[str] = []
+        blockers: set[str] = set()
         deadline = budget.deadline
         fine = fine_resolution(world)
         box = world.part_box(part)

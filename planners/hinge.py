@@ -54,8 +54,8 @@ from sp import geometry as g
 from sp.errors import PlanningError
 from sp.query import RemovalQuery, RemovalResult, Status
 
-from .kit import (Budget, axis_lines, bearings, check_path, corners, exit_direction, fine_resolution,
-                  radius_about, refusal, shortcut)
+from .kit import (axis_lines, bearings, begin, check_path, corners, exit_direction, fine_resolution,
+    radius_about, shortcut)
 
 __all__ = ["HingePlanner", "Candidate", "candidates"]
 
@@ -154,12 +154,10 @@ class HingePlanner:
     # ------------------------------------------------------------------ protocol
 
     def plan(self, query: RemovalQuery) -> RemovalResult:
-        budget = Budget.of(query, self.max_seconds)
-        world = query.world
-        part = query.part
-        refused = refusal(self.name, query, budget.t0)
+        budget, refused = begin(self.name, query, self.max_seconds)
         if refused is not None:
             return refused
+        world, part = query.world, query.part
         deadline = budget.deadline
         cands = candidates(world, part, query.directions, self.pivot_step, self.screws, self.per_end)
         blockers: set[str] = set()

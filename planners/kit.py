@@ -38,7 +38,7 @@ from sp.query import RemovalQuery, RemovalResult, Status
 
 __all__ = ["Budget", "FINE_FACTOR", "fine_resolution", "PathCheck", "check_path", "shortcut",
            "split_motion", "straight_exit", "exit_direction", "refusal", "query_directions",
-           "axis_lines", "direction_label", "corners", "bearings", "radius_about"]
+           "begin", "axis_lines", "direction_label", "corners", "bearings", "radius_about"]
 
 
 # ------------------------------------------------------------------------------------ budget
@@ -120,6 +120,19 @@ def refusal(name: str, query: RemovalQuery, t0: float) -> RemovalResult | None:
         return RemovalResult(Status.INVALID_START, name, blockers=hits, complete=True,
                              seconds=time.perf_counter() - t0, checks=1, tried=("start pose",))
     return None
+
+
+def begin(name: str, query: RemovalQuery, max_seconds: float | None = None
+          ) -> tuple["Budget", RemovalResult | None]:
+    """The start of a single-part planner's ``plan``: its :class:`Budget` and, when it cannot
+    take the query, the answer to give at once (:func:`refusal`)::
+
+        budget, refused = begin(self.name, query, self.max_seconds)
+        if refused is not None:
+            return refused
+    """
+    budget = Budget.of(query, max_seconds)
+    return budget, refusal(name, query, budget.t0)
 
 
 def query_directions(query: RemovalQuery, *, world_axes: bool = True, limit: int | None = None) -> list:

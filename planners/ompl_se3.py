@@ -76,8 +76,8 @@ from sp import geometry as g
 from sp.errors import PlanningError
 from sp.query import RemovalQuery, RemovalResult, Status
 
-from .kit import (Budget, axis_lines, bearings, check_path, exit_direction, fine_resolution, query_directions,
-                  radius_about, refusal, shortcut, split_motion)
+from .kit import (Budget, axis_lines, bearings, begin, check_path, exit_direction, fine_resolution,
+    query_directions, radius_about, shortcut, split_motion)
 
 __all__ = ["OmplPlanner", "PLANNERS", "planner_class", "pivot_of", "held_box", "Parametrisation",
            "query_seed"]
@@ -416,12 +416,10 @@ class OmplPlanner:
     # ------------------------------------------------------------------ protocol
 
     def plan(self, query: RemovalQuery) -> RemovalResult:
-        budget = Budget.of(query)
-        world = query.world
-        part = query.part
-        refused = refusal(self.name, query, budget.t0)
+        budget, refused = begin(self.name, query)
         if refused is not None:
             return refused
+        world, part = query.world, query.part
         deadline = budget.deadline
         ob, og, ou = _ompl()
         blockers: set[str] = set()

@@ -59,7 +59,7 @@ from sp import geometry as g
 from sp.errors import PlanningError
 from sp.query import RemovalQuery, RemovalResult, Status
 
-from .kit import Budget, exit_direction, fine_resolution, refusal, straight_exit
+from .kit import begin, exit_direction, fine_resolution, straight_exit
 
 __all__ = ["ScrewPlanner", "Screw", "fit_screw", "screw_pose", "contact_points", "helix_score",
            "refine_screw"]
@@ -347,12 +347,10 @@ class ScrewPlanner:
     # ------------------------------------------------------------------ protocol
 
     def plan(self, query: RemovalQuery) -> RemovalResult:
-        budget = Budget.of(query, self.max_seconds)
-        world = query.world
-        part = query.part
-        refused = refusal(self.name, query, budget.t0)
+        budget, refused = begin(self.name, query, self.max_seconds)
         if refused is not None:
             return refused
+        world, part = query.world, query.part
         deadline = budget.deadline
         blockers: set[str] = set()
         tried: list[str] = []
