@@ -1,36 +1,62 @@
-"""Agreement of sp's two plan checkers: the collision world (``sp check``, :func:`sp.plan.check`) and
+"""Agreement of sp's two plan checkers: the collision world (``sp check``, :func:`sp.check.check`) and
 the exact oracle (``sp check --oracle exact``, :func:`sp.oracle.check_exact`).
 
     python benchmarks/oracle.py plans [--ata all|none|ID,ID,...] [--work out/oracle] [--limit 120]
+                                      [--only NAME,...]
     python benchmarks/oracle.py run   [--work out/oracle] [--step-fraction 0.5] [--only NAME,...]
-                                      [--results benchmarks/results/oracle]
+                                      [--exact-limit SECONDS] [--results benchmarks/results/oracle]
 
 ``plans`` makes the corpus with ``sp plan`` (one process each, explicit ``--planner`` chains, so it
-does not depend on the default chain): every scene in ``scenes/*.sp`` with a chain that solves it
-(the blocks model also as an assembly and a repair; the L slot also with RRTConnect, whose path
-turns), and the ATA rotational data (``../shared/data/ata-rotational``: the 8 ``general/``
-assemblies, and the puzzles ``doublealpha``, whose parts overlap as assembled, and
-``mobius_light``) with the chain ``straight, axis-path, follow, hinge, ompl-se3`` at tolerance
-0.006, seed 1, ``--time-limit`` 120. A plan already in ``--work`` is kept.
+does not depend on the default chain; ``--time-limit`` ``--limit`` a part query and
+``--plan-time-limit`` twice that, the process killed a minute later): every scene in ``scenes/``
+with a chain that solves it (the blocks model also as an assembly and a repair, and as IGES; the L
+slot also with RRTConnect, whose path turns; the bay; the threaded bolts of ``scenes/threaded/``
+with ``straight, screw``, the one with interfering flanks included, which is not solved: its
+partial plan is in the corpus), and the ATA rotational data (``../shared/data/ata-rotational``:
+the 8 ``general/`` assemblies, and the puzzles ``doublealpha``, whose parts overlap as assembled,
+and ``mobius_light``) with the chain ``straight, axis-path, follow, hinge, ompl-se3`` at tolerance
+0.006, seed 1. A plan already in ``--work`` is kept; ``plans.json`` there logs each ``sp plan``.
 
-``run`` checks every plan of the corpus with both oracles, and tampered copies of each:
+``run`` checks every plan of the corpus with both oracles, and tampered copies of each. A tamper
+must make a physically different motion, measured, not assumed: where the tampered path puts the
+part at a pose more than ``GAP`` (4) tolerances, as a point set (:func:`_gap`: the largest distance
+of a vertex of the part at one pose from its surface at the other, exact point-to-triangle, so a
+part symmetric under the change gives about 0), from where the valid path puts it, the motion
+differs. Each tamper is tried on the steps with parts present, the step with the most first, and
+applied to the first where the motion differs; where none does, the plan is reported "not
+applicable: the tampered path is the same motion on every step" and not counted.
 
 - ``shortcut``: a path of three or more poses cut to its first and last pose (through the wall of
-  a slot, a rod, a maze); a two-pose path ends at 0.3 of its length (inside the assembly);
-- ``quat-order``: the quaternions of a turning path's interior poses written ``x, y, z, w`` where
-  ``w, x, y, z`` belongs (every pose's, where no interior pose turns: then the path no longer
-  starts at the assembled pose);
+  a slot, a rod, a maze); it differs where a removed pose lies more than ``GAP`` tolerances from
+  the placement on the cut path (its poses and 32 samples a segment) nearest it by how far the
+  part's vertices move (a straight path cut straight is the same motion). Where no such path
+  differs, a two-pose path ends at 0.3 of its length (inside the assembly), which differs where
+  the valid path's far pose does;
+- ``quat-order``: each tampered pose's quaternion written ``x, y, z, w`` into the ``w, x, y, z``
+  slots; on a turning path (an interior pose turns) its interior poses, else every pose of the
+  path (then the path no longer starts at the assembled pose, and a placement with no turn becomes
+  a half-turn about z through the origin: the same motion for a part symmetric under it, such as
+  a ring on a rod along z, so another step is taken);
 - ``swap``: a step out of order (a disassembly's last removal first, an assembly's first insertion
-  last, a repair's first two removals and their insertions exchanged);
-- ``push``: the part first moved twice the tolerance against its way out, into what it rests on;
+  last, a repair's first two removals and their insertions exchanged). The motions are the
+  valid ones; what changes is which parts are present (never the same plan; it can be a valid one
+  where the two steps do not meet);
+- ``push``: the part first moved twice the tolerance against its way out, into what it rests on,
+  along the direction that takes the most of its points (just inside its surface) into a present
+  part, by winding numbers on the nominal meshes; not applicable where no direction takes any in.
+  (Two tolerances is less than ``GAP``: the push is measured by what it enters, not by how far);
 - ``wrong-hand``: every turn of a turning path made the other way about its own screw axis (a helix
-  of the wrong hand where the turn also advances along the axis).
+  of the wrong hand where the turn also advances along the axis); a part symmetric about that axis
+  with no thread is moved the same way, so it must differ at some pose as above.
 
-Each tamper is applied to the step with the most parts present that it changes. Both oracles must
-accept every valid plan and reject every tampered one. Where they disagree (on the plan, or on a
-step), the output shows the exact oracle's deepest overlap on that step, the world's verdict at that
-pose, and the world's first collision with the exact oracle's measure there. The figures go to
-``--results``.json and .md.
+Both oracles must accept every valid plan and reject every tampered one (a tampered motion that
+differs can still be free of collisions: both then accept it, shown as "both accept"). Where they
+disagree (on the plan, or on a step), the output shows the exact oracle's deepest overlap on that
+step, the world's verdict at that pose, and the world's first collision with the exact oracle's
+measure there. ``--exact-limit`` gives each exact check that many seconds in a forked child (the
+exact oracle is slow on long turning paths near contact); one not finished has no verdict and is
+counted neither way. The figures go to ``--results``.json and .md (rewritten after each plan, so an
+interrupted run leaves what it did).
 """
 
 from __future__ import annotations
@@ -63,12 +89,18 @@ SCENES = [
     ("blocks_model_repair", "scenes/blocks_model.sp", ["--planner", "straight", "--op", "repair",
                                                        "--target", "inblock_1"]),
     ("l_slot", "scenes/l_slot.sp", ["--planner", "straight,axis-path"]),
-    ("l_slot_rrtconnect", "scenes/l_slot.sp", ["--planner", "straight,rrtconnect", "--seed", "1",
-                                               "--time-limit", "60"]),
+    ("l_slot_rrtconnect", "scenes/l_slot.sp", ["--planner", "straight,rrtconnect", "--seed", "1"]),
     ("maze", "scenes/maze.sp", ["--planner", "straight,axis-path"]),
     ("bent_rod", "scenes/bent_rod.sp", ["--planner", "straight,axis-path,follow"]),
     ("rotation_key", "scenes/rotation_key.sp", ["--planner", "straight,hinge"]),
     ("reach_faces", "scenes/reach_faces.sp", ["--planner", "straight,axis-path"]),
+    ("blocks_model_igs", "scenes/blocks_model.igs", ["--planner", "straight"]),
+    ("bay", "scenes/bay.sp", ["--planner", "straight"]),
+    # threaded bolts in nuts: a helix (README: `--planner straight,screw`)
+    ("bolt_nut_rh", "scenes/threaded/bolt_nut_rh/scene.toml", ["--planner", "straight,screw"]),
+    ("bolt_nut_lh_flange", "scenes/threaded/bolt_nut_lh_flange/scene.toml", ["--planner", "straight,screw"]),
+    ("bolt_nut_rh_interfering", "scenes/threaded/bolt_nut_rh_interfering/scene.toml",
+     ["--planner", "straight,screw"]),
 ]
 
 
@@ -97,8 +129,7 @@ def corpus(work: Path, ata) -> list[dict]:
             folder = DATA / kind / i
             out.append({"name": f"ata_{i}", "scene": str(work / f"ata_{i}" / "scene.toml"), "ata": str(folder),
                         "plan": str(work / f"ata_{i}.json"),
-                        "args": ["--planner", ATA_CHAIN, "--tolerance", "0.006", "--seed", "1",
-                                 "--time-limit", "120"]})
+                        "args": ["--planner", ATA_CHAIN, "--tolerance", "0.006", "--seed", "1"]})
     return out
 
 
@@ -107,8 +138,13 @@ def make_plans(args) -> int:
     work.mkdir(parents=True, exist_ok=True)
     ata = None if args.ata == "all" else (set() if args.ata == "none" else set(args.ata.split(",")))
     entries = corpus(work, ata)
-    log = []
+    only = set(args.only.split(",")) if args.only else None
+    # the log of the plans kept from an earlier run
+    old = json.loads((work / "plans.json").read_text()).get("log", []) if (work / "plans.json").exists() else []
+    made = {x["name"]: x for x in old}
     for e in entries:
+        if only and e["name"] not in only:
+            continue
         if Path(e["plan"]).exists():
             print(f"{e['name']}: kept {e['plan']}")
             continue
@@ -118,20 +154,30 @@ def make_plans(args) -> int:
                 continue
             from sp.formats.meshdir import import_ata
             import_ata(Path(e["ata"]), Path(e["scene"]).parent)
-        cmd = [_sp(), "-q", "plan", e["scene"], "-o", e["plan"], "--reproducible", *e["args"]]
+        # each part query gets --limit, the whole plan twice that; the process a minute more (it
+        # writes its best partial plan when the plan's budget is spent)
+        cmd = [_sp(), "-q", "plan", e["scene"], "-o", e["plan"], "--reproducible", *e["args"],
+               "--time-limit", f"{args.limit:g}", "--plan-time-limit", f"{2 * args.limit:g}"]
         t0 = time.time()
         try:
-            r = subprocess.run(cmd, capture_output=True, text=True, timeout=args.limit + 60)
+            r = subprocess.run(cmd, capture_output=True, text=True, timeout=2 * args.limit + 60)
             rc = r.returncode
         except subprocess.TimeoutExpired:
             rc = "timeout"
         dt = time.time() - t0
         print(f"{e['name']}: rc {rc}, {dt:.1f} s: {' '.join(cmd[2:])}")
-        log.append({"name": e["name"], "rc": rc, "seconds": round(dt, 2), "command": cmd[2:]})
+        made[e["name"]] = {"name": e["name"], "rc": rc, "seconds": round(dt, 2), "command": cmd[2:],
+                           "stderr": (r.stderr.strip().splitlines()[-3:] if rc != "timeout" else [])}
         if rc not in (0, 2) and Path(e["plan"]).exists():
             Path(e["plan"]).unlink()
-    (work / "plans.json").write_text(json.dumps({"entries": entries, "log": log}, indent=1))
+        _write_log(work, entries, made)
+    _write_log(work, entries, made)
     return 0
+
+
+def _write_log(work, entries, made):
+    log = [made[x["name"]] for x in entries if x["name"] in made]
+    (work / "plans.json").write_text(json.dumps({"entries": entries, "log": log}, indent=1))
 
 
 # ---------------------------------------------------------------------------------------- tampering
@@ -142,13 +188,17 @@ def _present_counts(plan, names) -> list[int]:
     return [len(present_before(plan, names, k) - set(s.parts)) for k, s in enumerate(plan.steps, 1)]
 
 
+def _order(plan, names, ok) -> list[int]:
+    """The indices of the steps that ``ok(step)`` accepts and that have parts present, the step with
+    the most parts present first (then the earlier)."""
+    counts = _present_counts(plan, names)
+    return sorted((k for k, s in enumerate(plan.steps) if ok(s) and counts[k] > 0), key=lambda k: (-counts[k], k))
+
+
 def _busiest(plan, names, ok) -> int | None:
     """The index of the step with the most parts present among those ``ok(step)`` accepts."""
-    counts = _present_counts(plan, names)
-    cands = [k for k, s in enumerate(plan.steps) if ok(s) and counts[k] > 0]
-    if not cands:
-        return None
-    return max(cands, key=lambda k: (counts[k], -k))
+    o = _order(plan, names, ok)
+    return o[0] if o else None
 
 
 def _with_path(plan, k, path, planner_note=None):
@@ -157,48 +207,196 @@ def _with_path(plan, k, path, planner_note=None):
     return replace(plan, steps=tuple(steps))
 
 
+def _angle(q) -> float:
+    """The rotation angle (radians, in [0, pi]) of quaternion ``q`` ``[w, x, y, z]``."""
+    q = np.asarray(q, float)
+    return 2.0 * math.acos(min(1.0, abs(float(q[0])) / float(np.linalg.norm(q))))
+
+
 def _turns(q) -> bool:
-    from sp.oracle import _rotation_angle
-    return _rotation_angle(q, [1.0, 0, 0, 0]) > 1e-9
+    return _angle(q) > 1e-9
 
 
-def t_shortcut(plan, names):
-    k = _busiest(plan, names, lambda s: len(s.path) >= 3)
-    if k is not None:
-        p = plan.steps[k].path
-        return _with_path(plan, k, [p[0], p[-1]]), f"step {k + 1}: {len(p)} poses cut to the first and last"
-    k = _busiest(plan, names, lambda s: True)
-    if k is None:
-        return None, "no step with parts present"
+# ------------------------------------------------------------- is a tampered path a different motion?
+
+GAP = 4.0
+"""A tampered pose is a different placement of the part where the part there and the part at the
+valid pose, as point sets, lie more than ``GAP`` tolerances apart (see :func:`_gap`)."""
+
+_Q_POINTS = 300
+"""At most this many of the part's vertices are the query points of :func:`_gap`."""
+
+
+class _Shape:
+    """A part's nominal surface for :func:`_gap`: its mesh (CSG meshed with chords within
+    ``tol / 8``), query points (vertices), and a k-d tree of points on the surface."""
+
+    def __init__(self, part, tol: float, thr: float):
+        from scipy.spatial import cKDTree
+        v, f = _mesh_of(part, tol)
+        self.tri = v[f]
+        rng = np.random.default_rng(0)
+        self.q = v if len(v) <= _Q_POINTS else v[rng.choice(len(v), _Q_POINTS, replace=False)]
+        area = 0.5 * np.linalg.norm(np.cross(self.tri[:, 1] - self.tri[:, 0], self.tri[:, 2] - self.tri[:, 0]), axis=1)
+        n = int(np.clip(area.sum() / (0.5 * thr) ** 2, 2000, 100_000))
+        pick = rng.choice(len(f), n, p=area / area.sum()) if area.sum() > 0 else np.zeros(0, int)
+        r1, r2 = rng.random((2, n))
+        a, b = np.sqrt(r1)[:, None], r2[:, None]
+        t = self.tri[pick]
+        pts = (1 - a) * t[:, 0] + a * (1 - b) * t[:, 1] + a * b * t[:, 2]
+        self.tree = cKDTree(np.vstack([v, pts]))
+
+    def far(self, w, thr: float) -> float:
+        """The largest distance of points ``w`` (the part's frame) from the surface if it is more
+        than ``thr`` (exact, point to triangle), else a bound at most ``thr``."""
+        from trimesh.triangles import closest_point
+        ds = self.tree.query(w)[0]  # to surface points: never less than to the surface
+        if ds.max() <= thr:
+            return float(ds.max())
+        worst = 0.0
+        for i in np.argsort(-ds):
+            if ds[i] <= thr:
+                break
+            d = float(np.linalg.norm(closest_point(self.tri, np.repeat(w[i][None], len(self.tri), 0)) - w[i],
+                                     axis=1).min())
+            worst = max(worst, d)
+            if d > thr:
+                return d  # one point off the surface is enough: a different placement
+        return worst
+
+
+def _placed(x, pose) -> np.ndarray:
+    from sp.oracle import quat_rotation
+    return x @ quat_rotation(pose[3:7]).T + np.asarray(pose[:3], float)
+
+
+def _unplaced(y, pose) -> np.ndarray:
+    from sp.oracle import quat_rotation
+    return (y - np.asarray(pose[:3], float)) @ quat_rotation(pose[3:7])
+
+
+def _gap(shape: _Shape, pa, pb, thr: float) -> float:
+    """How far apart the part at pose ``pa`` and at ``pb`` lie as point sets: the largest distance
+    of a vertex of either from the other's surface (exact where it is more than ``thr``), so that a
+    part symmetric under the rotation from ``pa`` to ``pb`` (a bolt turned about its axis) gives
+    about 0 though each vertex moved. First the distance each vertex moved (never less): at most
+    ``thr``, the placements are the same."""
+    xa, xb = _placed(shape.q, pa), _placed(shape.q, pb)
+    moved = float(np.linalg.norm(xa - xb, axis=1).max())
+    if moved <= thr:
+        return moved
+    d = shape.far(_unplaced(xa, pb), thr)
+    return d if d > thr else max(d, shape.far(_unplaced(xb, pa), thr))
+
+
+_SHAPES: dict = {}
+"""The shapes of the plan being tampered (cleared for each plan of the corpus)."""
+
+
+def _shapes(plan, asm, k) -> list[tuple[str, _Shape]]:
+    cache = _SHAPES
+    thr = GAP * plan.tolerance
+    out = []
+    for name in plan.steps[k].parts:
+        key = (name, plan.tolerance)
+        if key not in cache:
+            cache[key] = _Shape(asm.part(name), plan.tolerance, thr)
+        out.append((name, cache[key]))
+    return out
+
+
+def _different(plan, asm, k, pairs) -> str | None:
+    """``None`` where at each pair ``(valid pose, tampered pose)`` every part of step ``k`` lies
+    within ``GAP`` tolerances of where the valid pose puts it (the same placement), else the
+    first pose that differs and by how much (in tolerances)."""
+    thr = GAP * plan.tolerance
+    for i, (pa, pb) in pairs:
+        for name, sh in _shapes(plan, asm, k):
+            g = _gap(sh, pa, pb, thr)
+            if g > thr:
+                return f"pose {i + 1}: {name} {g / plan.tolerance:.3g} x tolerance off the valid placement"
+    return None
+
+
+def _nearest_on(path, pose, shape, n=32):
+    """The pose on ``path`` (its poses, and ``n`` samples a segment) whose placement of the
+    part's vertices is nearest that of ``pose`` (the distance each vertex moves)."""
     from sp.oracle import interpolate
-    p = plan.steps[k].path
-    a, b = (p[0], p[1]) if plan.steps[k].action == "remove" else (p[-1], p[-2])
-    mid = interpolate(a, b, [0.3])[0]
-    new = [a, mid] if plan.steps[k].action == "remove" else [mid, a]
-    return _with_path(plan, k, new), f"step {k + 1}: ends at 0.3 of its first segment"
+    cands = np.vstack([interpolate(a, b, np.linspace(0, 1, n + 1)) for a, b in zip(path[:-1], path[1:])])
+    x = _placed(shape.q, pose)
+    best = min(range(len(cands)), key=lambda j: float(np.linalg.norm(_placed(shape.q, cands[j]) - x, axis=1).max()))
+    return cands[best]
 
 
-def t_quat_order(plan, names):
-    def xyzw(p):
-        p = np.array(p, dtype=float)
-        p[3:7] = [p[4], p[5], p[6], p[3]]
-        return p
-    k = _busiest(plan, names, lambda s: len(s.path) >= 3 and any(_turns(p[3:7]) for p in s.path[1:-1]))
-    if k is not None:
-        p = plan.steps[k].path
-        return _with_path(plan, k, [p[0]] + [xyzw(x) for x in p[1:-1]] + [p[-1]]), \
-            f"step {k + 1}: interior poses' quaternions as x,y,z,w"
-    k = _busiest(plan, names, lambda s: True)
-    if k is None:
+def _same_as_note(what, k, note):
+    return f"{what}; {note}" if note else what
+
+
+def t_shortcut(plan, asm):
+    """A path of three or more poses cut to its first and last; if the cut path passes within
+    ``GAP`` tolerances of every removed pose's placement (a straight path), the next step; else a
+    two-pose path ending at 0.3 of its first segment."""
+    names = asm.names
+    if not _order(plan, names, lambda s: True):
         return None, "no step with parts present"
-    return _with_path(plan, k, [xyzw(x) for x in plan.steps[k].path]), \
-        f"step {k + 1}: every pose's quaternion as x,y,z,w (no interior pose turns)"
+    for k in _order(plan, names, lambda s: len(s.path) >= 3):
+        p = plan.steps[k].path
+        new = [p[0], p[-1]]
+        pairs = [(i, (p[i], _nearest_on(new, p[i], sh))) for i in range(1, len(p) - 1)
+                 for _, sh in _shapes(plan, asm, k)[:1]]
+        note = _different(plan, asm, k, pairs)
+        if note:
+            return _with_path(plan, k, new), f"step {k + 1}: {len(p)} poses cut to the first and last ({note})"
+    from sp.oracle import interpolate
+    for k in _order(plan, names, lambda s: True):
+        p = plan.steps[k].path
+        a, b = (p[0], p[1]) if plan.steps[k].action == "remove" else (p[-1], p[-2])
+        mid = interpolate(a, b, [0.3])[0]
+        new = [a, mid] if plan.steps[k].action == "remove" else [mid, a]
+        note = _different(plan, asm, k, [(1, (b, mid))])
+        if note:
+            return _with_path(plan, k, new), f"step {k + 1}: ends at 0.3 of its first segment ({note})"
+    return None, "the tampered path is the same motion on every step"
 
 
-def t_swap(plan, names):
+def _xyzw(p):
+    p = np.array(p, dtype=float)
+    p[3:7] = [p[4], p[5], p[6], p[3]]
+    return p
+
+
+def t_quat_order(plan, asm):
+    """Quaternions written ``x, y, z, w`` where ``w, x, y, z`` belongs: on a turning path its
+    interior poses, else every pose of the path; the first step (most parts present first) where
+    some tampered pose puts the part more than ``GAP`` tolerances (as a point set) from where the
+    valid pose puts it."""
+    names = asm.names
+    turning = set(_order(plan, names, lambda s: len(s.path) >= 3 and any(_turns(p[3:7]) for p in s.path[1:-1])))
+    order = [k for k in _order(plan, names, lambda s: True) if k in turning] + \
+            [k for k in _order(plan, names, lambda s: True) if k not in turning]
+    if not order:
+        return None, "no step with parts present"
+    for k in order:
+        p = plan.steps[k].path
+        if k in turning:
+            new = [p[0]] + [_xyzw(x) for x in p[1:-1]] + [p[-1]]
+            what = "interior poses' quaternions as x,y,z,w"
+            idx = range(1, len(p) - 1)
+        else:
+            new = [_xyzw(x) for x in p]
+            what = "every pose's quaternion as x,y,z,w (no interior pose turns)"
+            idx = range(len(p))
+        note = _different(plan, asm, k, [(i, (p[i], new[i])) for i in idx])
+        if note:
+            return _with_path(plan, k, new), f"step {k + 1}: {what} ({note})"
+    return None, "the tampered path is the same motion on every step"
+
+
+
+def t_swap(plan, asm):
     steps = list(plan.steps)
     if len(steps) < 2:
-        return None, "one step"
+        return None, f"{'one step' if steps else 'no step'}"
     if plan.operation == "disassembly":
         steps = [steps[-1]] + steps[:-1]
         what = f"last removal ({'/'.join(plan.steps[-1].parts)}) first"
@@ -241,13 +439,12 @@ def _mesh_of(part, tol):
     return np.asarray(m.vertices, float), np.asarray(m.faces, int)
 
 
-def t_push(plan, names, asm=None):
+def t_push(plan, asm):
     """The part moved 2 x tolerance into a neighbour, before its path: along the axis direction (or
     against its way out) that takes the most of its vertices inside a present part (by winding
     numbers on the nominal meshes)."""
     from sp.oracle import present_before
-    if asm is None:
-        raise ValueError("push needs the assembly")
+    names = asm.names
     counts = _present_counts(plan, names)
     order = sorted(range(len(plan.steps)), key=lambda k: (-counts[k], k))
     tol = plan.tolerance
@@ -321,12 +518,8 @@ def _qmul(a, b):
                      w1 * y2 - x1 * z2 + y1 * w2 + z1 * x2, w1 * z2 + x1 * y2 - y1 * x2 + z1 * w2])
 
 
-def t_wrong_hand(plan, names):
+def _wrong_hand_path(path):
     from sp.oracle import quat_rotation
-    k = _busiest(plan, names, lambda s: any(_turns(p[3:7]) for p in s.path))
-    if k is None:
-        return None, "no turning step"
-    path = plan.steps[k].path
     new = [np.array(path[0], dtype=float)]
     screw = False
     qn, tn = np.asarray(path[0][3:7], float), path[0][:3].copy()
@@ -350,7 +543,26 @@ def t_wrong_hand(plan, names):
         if qn[0] < 0:
             qn = -qn
         new.append(np.concatenate([tn, qn]))
-    return _with_path(plan, k, new), f"step {k + 1}: every turn the other way ({'a helix' if screw else 'no screw'})"
+    return new, screw
+
+
+def t_wrong_hand(plan, asm):
+    """Every turn of a turning path made the other way about its own screw axis (a helix of the
+    other hand where it also advances); the first step (most parts present first) where some pose
+    then puts the part more than ``GAP`` tolerances from its valid placement (a part symmetric about
+    the axis, turned with no thread, is the same motion either way)."""
+    order = _order(plan, asm.names, lambda s: any(_turns(p[3:7]) for p in s.path))
+    if not order:
+        return None, "no turning step"
+    for k in order:
+        path = plan.steps[k].path
+        new, screw = _wrong_hand_path(path)
+        note = _different(plan, asm, k, [(i, (path[i], new[i])) for i in range(1, len(path))])
+        if note:
+            return _with_path(plan, k, new), (f"step {k + 1}: every turn the other way "
+                                              f"({'a helix' if screw else 'no screw'}; {note})")
+    return None, "the tampered path is the same motion on every step"
+
 
 
 TAMPERS = {"shortcut": t_shortcut, "quat-order": t_quat_order, "swap": t_swap, "push": t_push,
@@ -391,15 +603,57 @@ def explain(asm, plan, d, world_tol, ex) -> list[str]:
     return out
 
 
-def check_one(asm, plan, step_fraction):
+def _exact(asm, plan, step_fraction, limit):
+    """``("ok", report)``, ``("timeout", None)`` or ``("error", message)``: the exact check in a
+    forked child, given ``limit`` seconds (``None``: no limit, in this process)."""
     from sp import oracle as eo
-    from sp.plan import check
+    if limit is None:
+        try:
+            return "ok", eo.check_exact(asm, plan, step_fraction=step_fraction)
+        except Exception as ex:  # noqa: BLE001 - reported, as the child's are
+            return "error", f"{type(ex).__name__}: {ex}"
+    import multiprocessing as mp
+    ctx = mp.get_context("fork")
+    rd, wr = ctx.Pipe(duplex=False)
+
+    def child():
+        try:
+            wr.send(("ok", eo.check_exact(asm, plan, step_fraction=step_fraction)))
+        except BaseException as ex:  # noqa: BLE001
+            wr.send(("error", f"{type(ex).__name__}: {ex}"))
+
+    proc = ctx.Process(target=child, daemon=True)
+    proc.start()
+    wr.close()
+    try:
+        out = rd.recv() if rd.poll(limit) else ("timeout", None)
+    except EOFError:
+        out = ("error", f"the exact check's process ended with code {proc.exitcode}")
+    proc.join(1)
+    if proc.is_alive():
+        proc.kill()
+        proc.join()
+    rd.close()
+    return out
+
+
+def check_one(asm, plan, step_fraction, exact_limit=None):
+    from sp import oracle as eo
+    from sp.check import check
     t0 = time.time()
     w = check(asm, plan)
     tw = time.time() - t0
     t0 = time.time()
-    e = eo.check_exact(asm, plan, step_fraction=step_fraction)
+    kind, e = _exact(asm, plan, step_fraction, exact_limit)
     te = time.time() - t0
+    common = {"world_ok": w.ok, "world_problems": list(w.problems), "world_checks": w.checks,
+              "world_resolution": w.resolution, "world_seconds": round(tw, 2), "exact_seconds": round(te, 2)}
+    if kind != "ok":
+        # no verdict: not counted as accepted or rejected
+        why = f"not finished within {exact_limit:g} s" if kind == "timeout" else f"could not check: {e}"
+        return {**common, "exact_ok": None, "exact_problems": [why], "exact_poses": 0, "exact_swept": 0,
+                "exact_intersections": 0, "exact_step": None, "exact_step_fraction": step_fraction,
+                "tolerance": plan.tolerance, "assembled_overlaps": {}, "deepest": None, "disagreements": []}
     dis = eo.compare(w.problems, e)
     rows = []
     for d in dis:
@@ -407,11 +661,10 @@ def check_one(asm, plan, step_fraction):
                      "explain": explain(asm, plan, d, w.tolerance, e)})
     deepest = max((o for o in e.worst), key=lambda o: o.measured / o.allowed, default=None)
     return {
-        "world_ok": w.ok, "exact_ok": e.ok, "world_problems": list(w.problems), "exact_problems": list(e.problems),
-        "world_checks": w.checks, "world_resolution": w.resolution, "world_seconds": round(tw, 2),
+        **common, "exact_ok": e.ok, "exact_problems": list(e.problems),
         "exact_poses": e.poses, "exact_swept": e.swept, "exact_intersections": e.intersections,
         "exact_step": e.step, "exact_step_fraction": e.step_fraction, "tolerance": e.tolerance,
-        "exact_seconds": round(te, 2), "assembled_overlaps": {f"{a}|{b}": v for (a, b), v in e.assembled.items()},
+        "assembled_overlaps": {f"{a}|{b}": v for (a, b), v in e.assembled.items()},
         "deepest": None if deepest is None else deepest.line(),
         "disagreements": rows,
     }
@@ -423,7 +676,7 @@ def run(args) -> int:
     from sp.plan import Plan
     work = Path(args.work)
     meta = json.loads((work / "plans.json").read_text()) if (work / "plans.json").exists() else None
-    entries = meta["entries"] if meta else corpus(work, None)
+    entries = corpus(work, None)
     only = set(args.only.split(",")) if args.only else None
     results = []
     t_start = time.time()
@@ -440,29 +693,33 @@ def run(args) -> int:
         except SpError as ex:
             print(f"{e['name']}: {ex}; left out")
             continue
+        _SHAPES.clear()
         variants = [("valid", plan, "as planned")]
         for tname, fn in TAMPERS.items():
-            tp, what = fn(plan, asm.names, asm) if tname == "push" else fn(plan, asm.names)
+            tp, what = fn(plan, asm)
             if tp is None:
                 print(f"{e['name']} {tname}: not applicable ({what})")
                 results.append({"plan": e["name"], "variant": tname, "applicable": False, "what": what})
                 continue
             variants.append((tname, tp, what))
         for vname, p, what in variants:
-            r = check_one(asm, p, args.step_fraction)
+            r = check_one(asm, p, args.step_fraction, args.exact_limit or None)
             r.update({"plan": e["name"], "variant": vname, "applicable": True, "what": what,
                       "steps": len(p.steps), "complete": p.complete})
             results.append(r)
             loads.append(_load_avg())
             expect = vname == "valid"
             flag = "" if (r["world_ok"] == expect and r["exact_ok"] == expect) else "  <-- "
-            if r["world_ok"] != r["exact_ok"]:
+            if r["exact_ok"] is None:
+                flag += "exact: " + r["exact_problems"][0] + ("" if r["world_ok"] == expect else "; world wrong")
+            elif r["world_ok"] != r["exact_ok"]:
                 flag += "DISAGREE"
             elif r["world_ok"] != expect:
-                flag += "both wrong"
+                flag += "both accept" if r["world_ok"] else "both reject"
+            ex = "n/a " if r["exact_ok"] is None else ("ok  " if r["exact_ok"] else "FAIL")
             print(f"{e['name']:<24} {vname:<11} world {'ok  ' if r['world_ok'] else 'FAIL'} ({r['world_seconds']:.1f} s, "
-                  f"{r['world_checks']} checks)  exact {'ok  ' if r['exact_ok'] else 'FAIL'} ({r['exact_seconds']:.1f} s, "
-                  f"{r['exact_poses']} poses, {r['exact_swept']} swept){flag}")
+                  f"{r['world_checks']} checks)  exact {ex} ({r['exact_seconds']:.1f} s, "
+                  f"{r['exact_poses']} poses, {r['exact_swept']} swept){flag}", flush=True)
             for d in r["disagreements"]:
                 print(f"    disagreement at {'the plan' if d['step'] is None else 'step ' + str(d['step'])}:")
                 for ln in d["world"]:
@@ -471,18 +728,25 @@ def run(args) -> int:
                     print(f"      exact: {ln}")
                 for ln in d["explain"]:
                     print(f"      {ln}")
+        write(args, results, t_start, loads, meta, final=False)  # what is done so far
+    summary = write(args, results, t_start, loads, meta, final=True)
+    print(json.dumps({k: v for k, v in summary.items() if k != "plan_log"}, indent=1))
+    print(f"wrote {Path(args.results).with_suffix('.json')} and {Path(args.results).with_suffix('.md')}")
+    return 0
+
+
+def write(args, results, t_start, loads, meta, final: bool) -> dict:
     summary = summarise(results)
     summary.update({"date": datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds"),
                     "seconds": round(time.time() - t_start, 1), "load_min": round(min(loads), 2),
                     "load_max": round(max(loads), 2), "step_fraction": args.step_fraction,
+                    "exact_limit": args.exact_limit or None, "only": args.only, "finished": final,
                     "plan_log": meta["log"] if meta else []})
     out = Path(args.results)
     out.parent.mkdir(parents=True, exist_ok=True)
     out.with_suffix(".json").write_text(json.dumps({"summary": summary, "results": results}, indent=1) + "\n")
     out.with_suffix(".md").write_text(markdown(summary, results))
-    print(json.dumps({k: v for k, v in summary.items() if k != "plan_log"}, indent=1))
-    print(f"wrote {out.with_suffix('.json')} and {out.with_suffix('.md')}")
-    return 0
+    return summary
 
 
 def summarise(results) -> dict:
@@ -493,15 +757,18 @@ def summarise(results) -> dict:
     for t in TAMPERS:
         rs = [r for r in tampered if r["variant"] == t]
         by_kind[t] = {"plans": len(rs), "world_rejected": sum(not r["world_ok"] for r in rs),
-                      "exact_rejected": sum(not r["exact_ok"] for r in rs),
+                      "exact_rejected": sum(r["exact_ok"] is False for r in rs),
+                      "exact_unfinished": sum(r["exact_ok"] is None for r in rs),
                       "not_applicable": sum(1 for r in results if r["variant"] == t and not r.get("applicable"))}
     return {
         "plans": len(done), "valid_plans": len(valid), "tampered_plans": len(tampered),
         "valid_accepted_world": sum(r["world_ok"] for r in valid),
-        "valid_accepted_exact": sum(r["exact_ok"] for r in valid),
+        "valid_accepted_exact": sum(r["exact_ok"] is True for r in valid),
+        "valid_unfinished_exact": sum(r["exact_ok"] is None for r in valid),
         "tampered_rejected_world": sum(not r["world_ok"] for r in tampered),
-        "tampered_rejected_exact": sum(not r["exact_ok"] for r in tampered),
-        "plan_verdict_disagreements": sum(r["world_ok"] != r["exact_ok"] for r in done),
+        "tampered_rejected_exact": sum(r["exact_ok"] is False for r in tampered),
+        "tampered_unfinished_exact": sum(r["exact_ok"] is None for r in tampered),
+        "plan_verdict_disagreements": sum(r["exact_ok"] is not None and r["world_ok"] != r["exact_ok"] for r in done),
         "step_disagreements": sum(len(r["disagreements"]) for r in done),
         "exact_poses": sum(r["exact_poses"] for r in done),
         "exact_swept": sum(r["exact_swept"] for r in done),
@@ -509,22 +776,31 @@ def summarise(results) -> dict:
         "world_checks": sum(r["world_checks"] for r in done),
         "world_seconds": round(sum(r["world_seconds"] for r in done), 1),
         "exact_seconds": round(sum(r["exact_seconds"] for r in done), 1),
+        "corpus": sorted({r["plan"] for r in done}),
         "by_tamper": by_kind,
     }
 
 
 def markdown(s, results) -> str:
+    opts = "".join(f" --{k.replace('_', '-')} {s[k]:g}" if isinstance(s[k], float) else f" --{k} {s[k]}"
+                   for k in ("only", "exact_limit") if s.get(k))
+    unf = lambda n: f" ({n} not finished)" if n else ""  # noqa: E731
     L = ["# Two oracles, one corpus: `sp check` (world) against `sp check --oracle exact`", "",
-         f"`python benchmarks/oracle.py run` on {s['date']}, {s['seconds']} s, load {s['load_min']} to "
-         f"{s['load_max']}. Exact oracle: no point of a moving part moves more than {s['step_fraction']:g} "
-         "of the plan's tolerance between two samples (translated segments: the volume the part sweeps).", "",
+         f"`python benchmarks/oracle.py run{opts}` on {s['date']}, {s['seconds']} s, load {s['load_min']} to "
+         f"{s['load_max']}{'' if s.get('finished', True) else ' (INTERRUPTED: the plans done so far)'}. "
+         f"Exact oracle: no point of a moving part moves more than {s['step_fraction']:g} "
+         "of the plan's tolerance between two samples (translated segments: the volume the part sweeps)"
+         + (f"; each exact check given {s['exact_limit']:g} s (one not finished in that time has no verdict and "
+            "is counted neither way)" if s.get("exact_limit") else "") + ".", "",
+         f"Corpus ({len(s['corpus'])} plans): {', '.join(s['corpus'])}.", "",
          "| | plans | world | exact |", "|---|---|---|---|",
-         f"| valid plans accepted | {s['valid_plans']} | {s['valid_accepted_world']} | {s['valid_accepted_exact']} |",
+         f"| valid plans accepted | {s['valid_plans']} | {s['valid_accepted_world']} | {s['valid_accepted_exact']}"
+         f"{unf(s['valid_unfinished_exact'])} |",
          f"| tampered plans rejected | {s['tampered_plans']} | {s['tampered_rejected_world']} | "
-         f"{s['tampered_rejected_exact']} |"]
+         f"{s['tampered_rejected_exact']}{unf(s['tampered_unfinished_exact'])} |"]
     for t, b in s["by_tamper"].items():
         L.append(f"| - {t} ({b['not_applicable']} not applicable) | {b['plans']} | {b['world_rejected']} | "
-                 f"{b['exact_rejected']} |")
+                 f"{b['exact_rejected']}{unf(b['exact_unfinished'])} |")
     L += [f"| poses / checks | | {s['world_checks']} collision checks | {s['exact_poses']} poses sampled, "
           f"{s['exact_swept']} sweeps, {s['exact_intersections']} exact intersections |",
           f"| seconds | | {s['world_seconds']} | {s['exact_seconds']} |", "",
@@ -536,9 +812,11 @@ def markdown(s, results) -> str:
             L.append(f"| {r['plan']} | {r['variant']} | not applicable: {r['what']} | | | | | |")
             continue
         w = "ok" if r["world_ok"] else "rejects: " + "; ".join(r["world_problems"])[:160]
-        e = "ok" if r["exact_ok"] else "rejects: " + "; ".join(r["exact_problems"])[:160]
+        e = ("no verdict: " + r["exact_problems"][0] if r["exact_ok"] is None else
+             "ok" if r["exact_ok"] else "rejects: " + "; ".join(r["exact_problems"])[:160])
+        es = "" if r["exact_step"] is None else f"{r['exact_step']:.3g}"
         L.append(f"| {r['plan']} | {r['variant']} | {r['what']} | {w} | {e} | {r['tolerance']:.4g} | "
-                 f"{r['exact_step']:.3g} | {(r['deepest'] or '')[:140]} |")
+                 f"{es} | {(r['deepest'] or '')[:140]} |")
     dis = [(r, d) for r in results if r.get("applicable") for d in r["disagreements"]]
     if dis:
         L += ["", "## Disagreements", ""]
@@ -563,11 +841,15 @@ def main(argv=None) -> int:
     a = sub.add_parser("plans")
     a.add_argument("--ata", default="all", help="all, none, or ids (06397,doublealpha,...)")
     a.add_argument("--work", default=str(ROOT / "out" / "oracle"))
-    a.add_argument("--limit", type=float, default=120)
+    a.add_argument("--limit", type=float, default=120,
+                   help="seconds for each part query (the plan: twice that)")
+    a.add_argument("--only", help="plan names, comma-separated")
     b = sub.add_parser("run")
     b.add_argument("--work", default=str(ROOT / "out" / "oracle"))
     b.add_argument("--step-fraction", type=float, default=0.5)
     b.add_argument("--only", help="plan names, comma-separated")
+    b.add_argument("--exact-limit", type=float, default=0,
+                   help="seconds for each exact check (a forked child); 0: no limit")
     b.add_argument("--results", default=str(ROOT / "benchmarks" / "results" / "oracle"))
     args = ap.parse_args(argv)
     return make_plans(args) if args.cmd == "plans" else run(args)

@@ -370,6 +370,8 @@ class ScrewPlanner:
                                      seconds=budget.seconds, checks=budget.checks,
                                      tried=tuple(tried), detail=detail)
             status = Status.TIMEOUT if state["timed_out"] else Status.BLOCKED
+            if status is Status.TIMEOUT and state.get("advancing"):
+                detail["advancing"] = True  # cut short on a valid helix: more time continues it
             return RemovalResult(status, self.name, blockers=frozenset(blockers), complete=False,
                                  seconds=budget.seconds, checks=budget.checks,
                                  tried=tuple(tried), detail=detail)
@@ -388,8 +390,14 @@ class ScrewPlanner:
             return None
 
         # 1-2: screws fitted to the contact (the best few), then the same axes in the other hand
-        if self._cache_world is not world:  # the cache holds one world's fits only
-            self._cache_world, self._cache = world, {}
+        if self._cache_world is not world:
+            # the cache holds one world's fits and helices cut short; a world of the same assembly at
+            # a coarser tolerance (the search's next rung) keeps them: the fits come from the nominal
+            # meshes, and a helix valid at a finer tolerance is valid at a coarser one (the parts
+            # are only eroded more)
+            old = self._cache_world
+            same = old is not None and old.assembly is world.assembly and world.tolerance >= old.tolerance
+            self._cache_world, self._cache = world, (self._cache if same else {})
         key = (part, world.present)
         found = self._cache.get(key)
         if found is None:
@@ -551,12 +559,18 @@ class ScrewPlanner:
         max_angle = self.max_turns * 2 * math.pi
         exit_every = max(1, int(round(math.radians(self.exit_every_deg) / step)))
         advance = axis * (1.0 if s.lead * sense > 0 else -1.0)
-        path = [g.IDENTITY.copy()]
-        prev = path[0]
-        k = 0
+        # a helix cut short by the deadline is resumed where it stopped when the same screw is
+        # followed again with the same parts present (the search's next round gives more time)
+        key = ("helix", part, world.present, tuple(np.round(axis, 9)), tuple(np.round(c, 9)),
+               round(float(s.lead), 12), sense, step)
+        path, k = self._cache.pop(key, ([g.IDENTITY.copy()], 0))
+        prev = path[-1]
         while k * step < max_angle:
             if time.monotonic() > deadline:
                 state["timed_out"] = True
+                if k > 0:
+                    self._cache[key] = (path, k)
+                    state["advancing"] = True
                 return None, k * step, 0
             if k % exit_every == 0 and (k > 0 or s.lead == 0):
                 out = self._exit(world, part, prev, advance, fine)

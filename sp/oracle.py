@@ -312,10 +312,32 @@ def _measure(mf, inter, allowed: float) -> float:
     if allowed / 4 < d <= allowed:
         # a polyhedron that encloses the ball (its vertices on a sphere 1/cos^2(pi/n) larger): a
         # region it does not erode away holds the ball itself, so a violation found is a real one
-        ball = mf.Manifold.sphere(allowed / 2 / math.cos(math.pi / _BALL_SEGMENTS) ** 2, _BALL_SEGMENTS)
-        if not inter.minkowski_difference(ball).is_empty():
+        if not inter.minkowski_difference(_ball(mf, allowed)).is_empty():
             return allowed * BALL
     return d
+
+
+def _ball(mf, diameter: float):
+    """The polyhedron of :func:`_measure`'s ball test: it encloses the ball of ``diameter``."""
+    return mf.Manifold.sphere(diameter / 2 / math.cos(math.pi / _BALL_SEGMENTS) ** 2, _BALL_SEGMENTS)
+
+
+def _ball_depth(mf, inter, thickness: float, rel: float = 0.01) -> float:
+    """The smallest diameter whose :func:`_ball` the intersection does not hold (to ``rel``), by
+    bisection from its thickness: the overlap an assembled pair keeps, on the scale of the rule
+    the poses are judged by."""
+    def holds(x: float) -> bool:
+        return not inter.minkowski_difference(_ball(mf, x)).is_empty()
+
+    lo, hi = 0.0, 3.0 * thickness
+    while holds(hi):
+        lo, hi = hi, 2.0 * hi
+        if hi > 1e3 * thickness:
+            return hi
+    while hi - lo > rel * hi:
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if holds(mid) else (lo, mid)
+    return hi
 
 
 BALL = 1.0 + 1e-9
@@ -454,8 +476,13 @@ def check_exact(assembly, plan, *, tolerance: float | None = None,
             if np.any(A.lo > B.hi) or np.any(B.lo > A.hi):
                 continue
             n_inter += 1
-            d = _thickness(mf, A.solid ^ B.solid)
+            inter = A.solid ^ B.solid
+            d = _thickness(mf, inter)
             if d > 1e-6 * tol:  # less is round-off where faces touch
+                # measured with the rule the poses are judged by (the largest ball it holds): the
+                # thickness alone understates a chunky overlap up to 3 times, and the assembled
+                # pose would then break its own allowance
+                d = max(d, _ball_depth(mf, inter, d))
                 assembled[(a, b)] = assembled[(b, a)] = d
 
     def allowed(a, b) -> float:

@@ -11,6 +11,7 @@ thread in contact cost about 20 ms each); the longer ones are marked slow.
 from __future__ import annotations
 
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -24,6 +25,8 @@ from sp.world import World
 from planners.screw import Screw, ScrewPlanner, contact_points, fit_screw, refine_screw, screw_pose
 
 # small, coarse models (fast collision checks): 2 to 3 turns engaged
+REPO = Path(__file__).resolve().parents[1]
+
 SMALL = dict(length=1.5, nut_height=0.9, segments=12, per_turn=16, clearance=0.06)
 # shorter still, for the planner (about 1.5 turns to unscrew)
 SHORT = dict(length=1.0, nut_height=0.5, segments=12, per_turn=24, clearance=0.06)
@@ -245,6 +248,22 @@ def test_plan_straight_and_screw_is_complete_and_checks(pitch, hand):
     assert plan.complete
     screws = [s for s in plan.steps if max(g.quat_angle(p[3:7]) for p in np.asarray(s.path)) > 1.0]
     assert screws, "the first part out should leave by a screw"
+    report = sp.check(asm, plan)
+    assert report.ok, report.problems
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("scene", ["bolt_nut_rh", "bolt_nut_lh_flange"])
+def test_plain_plan_unscrews_the_shipped_bolts(scene):
+    """``sp plan`` with no flags on the shipped threaded pairs: the default chain and budget find
+    the helix (a screw cut short by its first slice resumes where it stopped, first in the next
+    round), and the plan passes the independent check."""
+    import sp
+    asm = sp.load(REPO / "scenes" / "threaded" / scene)
+    plan = sp.plan(asm)
+    assert plan.complete, plan.unresolved
+    assert plan.steps[0].planner == "screw"
+    assert max(g.quat_angle(q[3:7]) for q in np.asarray(plan.steps[0].path)) > 1.0
     report = sp.check(asm, plan)
     assert report.ok, report.problems
 

@@ -478,8 +478,10 @@ class Search(Outcomes, Repair):
             ran = False
             if rnd > 0:
                 met = {p: len(self.blockers_of(p, frozenset(present))) for p in order}
-                # the sampling planners first (more time helps them most), then the rest by cost
-                tries = sorted(tries, key=lambda t: (met[t[1]], t[0].cost < SAMPLING_COST))
+                # a planner cut short while advancing along a valid motion first (it resumes
+                # there: RemovalResult.detail["advancing"]), then the sampling planners (more time
+                # helps them most), then the rest by cost
+                tries = sorted(tries, key=lambda t: (met[t[1]], not self.advancing(t), t[0].cost < SAMPLING_COST))
             for planner, p in tries:
                 if self.time_up():
                     return False
@@ -515,6 +517,13 @@ class Search(Outcomes, Repair):
             if not ran:
                 return False
             rnd += 1
+
+    def advancing(self, try_) -> bool:
+        """Whether the last run of ``try_`` ((planner, part)) timed out while advancing along a
+        valid motion (the planner says so in ``detail["advancing"]``)."""
+        planner, p = try_
+        prev = self.last.get((p, planner.name), (None, 0.0))[0]
+        return prev is not None and prev.status is Status.TIMEOUT and bool(prev.detail.get("advancing"))
 
     def blocking_graph(self, d, present) -> dict[str, frozenset[str]]:
         out = {}
