@@ -27,9 +27,15 @@ from . import model as m
 from .errors import SceneError
 from .mesh import Tessellation, part_mesh
 
-__all__ = ["World", "MotionCheck", "Sweep", "Counters", "default_tolerance"]
+__all__ = ["World", "MotionCheck", "Sweep", "Counters", "default_tolerance", "MAX_WORLD_TRIANGLES"]
 
 log = logging.getLogger("sp")
+
+
+#: The most triangles the collision meshes of one scene may have together (each part's mesh is
+#: eroded and given a bounding-volume tree; see ``sp.formats.meshfile.MAX_MESH_TRIANGLES``). The
+#: count is checked as the meshes are built, so an over-large scene stops early.
+MAX_WORLD_TRIANGLES = 8_000_000
 
 
 def default_tolerance(bounds: g.Box) -> float:
@@ -158,10 +164,16 @@ class World:
         self._radius = np.zeros(len(self.names))
         self._centre = np.zeros((len(self.names), 3))
         self._box_pad = self.erosion + self.tess.chord_abs + 1e-12 * self.bounds.diagonal
+        triangles = 0
         for i, p in enumerate(assembly.parts):
             cm = part_mesh(p, erosion=self.erosion, tess=self.tess)
             v = np.asarray(cm.vertices, dtype=np.float64)
             f = np.asarray(cm.faces, dtype=np.int32)
+            triangles += len(f)
+            if triangles > MAX_WORLD_TRIANGLES:
+                raise SceneError(f"the collision meshes of the scene have more than {MAX_WORLD_TRIANGLES:,} "
+                                 f"triangles (reached at part {p.name!r}, {i + 1} of {len(assembly.parts)}); "
+                                 "decimate the largest meshes, or plan a sub-assembly", path=assembly.source)
             if len(f) == 0:
                 # eroded away entirely (thinner than the tolerance): it cannot collide
                 c = self.envelopes[i].center

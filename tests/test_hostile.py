@@ -379,3 +379,39 @@ def test_a_reference_cycle_in_a_urdf_is_a_clean_error(tmp_path):
     f.write_text(cyc)
     r = measured(["plan", BLOCKS, "--robot", f, "-o", tmp_path / "p.json"], memory=2 * GiB, timeout=10)
     assert "cycle" in clean_error(r)
+
+
+def test_a_mesh_over_the_triangle_limit_is_refused_naming_the_file(tmp_path, monkeypatch):
+    """sp.formats.meshfile.MAX_MESH_TRIANGLES per part (4 million; lowered here so that the test
+    is small): the error names the file and the count."""
+    import sp
+    from sp.errors import SceneError
+    from sp.formats import meshfile
+    f = sphere_obj(tmp_path / "ball.obj", 5_000)
+    monkeypatch.setattr(meshfile, "MAX_MESH_TRIANGLES", 1_000)
+    with pytest.raises(SceneError) as e:
+        sp.load(f)
+    msg = str(e.value)
+    assert "ball.obj" in msg and "triangles" in msg and "1,000" in msg
+
+
+def test_the_world_stops_building_at_its_triangle_limit(monkeypatch):
+    """sp.world.MAX_WORLD_TRIANGLES for the whole scene, checked part by part as the meshes are
+    built: the error names the part where the count went over."""
+    import sp
+    import sp.world as W
+    from sp.errors import SceneError
+    asm = sp.load(BLOCKS)
+    monkeypatch.setattr(W, "MAX_WORLD_TRIANGLES", 500)
+    with pytest.raises(SceneError) as e:
+        W.World(asm)
+    assert "more than 500 triangles" in str(e.value) and "reached at part" in str(e.value)
+    monkeypatch.setattr(W, "MAX_WORLD_TRIANGLES", 10 ** 9)
+    assert W.World(asm).names == asm.names
+
+
+def test_a_mesh_accuracy_finer_than_the_floor_is_refused(capsys):
+    """A relative deflection below 1e-5 would buy an unbounded tessellation: a clear error, exit 1."""
+    from sp.cli import main
+    assert main(["info", str(BLOCKS), "--mesh-accuracy", "1e-9"]) == 1
+    assert "--mesh-accuracy must be a relative deflection from 1e-05 to 0.1" in capsys.readouterr().err

@@ -117,7 +117,8 @@ def _parser() -> argparse.ArgumentParser:
                    help="budget of each part query, all planners together (default "
                    f"{_defaults()[0]:g}); it starts again whenever a part has left")
     q.add_argument("--plan-time-limit", type=float, default=None, metavar="SECONDS",
-                   help=f"budget of the whole plan (default {_defaults()[1]:g})")
+                   help=f"budget of the whole plan, reading and meshing the scene included (default "
+                   f"{_defaults()[1]:g})")
     q.add_argument("--paths", type=int, default=1, metavar="K",
                    help="keep up to K removal paths per step (distinct exits, shortest first), for a "
                    "robot that cannot reach the first; sp show draws them")
@@ -194,9 +195,9 @@ def _load(path, units=None, mesh_accuracy=None):
     from ..formats import load
     if mesh_accuracy is None:
         return load(path, units=units)
-    if not (mesh_accuracy > 0 and mesh_accuracy < 1):
+    if not (1e-5 <= mesh_accuracy <= 0.1):
         from ..errors import SpError
-        raise SpError(f"--mesh-accuracy must be a relative deflection between 0 and 1, not {mesh_accuracy:g}")
+        raise SpError(f"--mesh-accuracy must be a relative deflection from 1e-05 to 0.1, not {mesh_accuracy:g}")
     return load(path, units=units, mesh_accuracy=mesh_accuracy)
 
 
@@ -262,7 +263,10 @@ def cmd_plan(args, ui: UI) -> int:
         v = getattr(args, opt)
         if v is not None and not (v > 0 and v < float("inf")):
             raise PlanningError(f"--{opt.replace('_', '-')} must be a positive number of seconds, not {v:g}")
+    import time
+    loading = time.monotonic()
     asm = _load(args.scene, args.units, args.mesh_accuracy)
+    loaded = time.monotonic() - loading  # --plan-time-limit covers reading and meshing the scene too
     if args.planner is None:
         chain = _default_chain()
     else:
@@ -274,6 +278,8 @@ def cmd_plan(args, ui: UI) -> int:
         query_limit = args.time_limit
     if args.plan_time_limit is not None:
         plan_limit = args.plan_time_limit
+    if plan_limit is not None:
+        plan_limit = max(1e-3, plan_limit - loaded)
     robot = None
     if args.robot:
         from ..robot import ReachOptions, reach_checker

@@ -15,9 +15,16 @@ from .. import geometry as g
 from .. import model as m
 from ..errors import SceneError, SpError
 
-__all__ = ["load_mesh", "load_repaired", "place", "scene_parts", "repair", "repair_mesh", "brief"]
+__all__ = ["load_mesh", "load_repaired", "place", "scene_parts", "repair", "repair_mesh", "brief",
+           "MAX_MESH_TRIANGLES"]
 
 log = logging.getLogger("sp")
+
+#: The most triangles one mesh part may have. The collision world builds a bounding-volume tree of
+#: each part and the search checks it thousands of times: 2 million triangles took 56 s and 4.8 GiB
+#: to load, plan and check here, and 10 million ran FCL out of memory. Decimate the mesh (for example trimesh's
+#: ``simplify_quadric_decimation``) or split the part.
+MAX_MESH_TRIANGLES = 4_000_000
 
 _MAX_COORDINATE = 1e50
 """The largest vertex coordinate (absolute value) a mesh may have, in the file and once placed:
@@ -200,6 +207,10 @@ def _mesh_arrays(vertices, faces, where: str) -> tuple[np.ndarray, np.ndarray]:
         raise SceneError(f"the faces' vertex indices are not integers ({faces.dtype})", path=where)
     if len(faces) and (faces.min() < 0 or faces.max() >= len(vertices)):
         raise SceneError("a face refers to a vertex that does not exist", path=where)
+    if len(faces) > MAX_MESH_TRIANGLES:
+        raise SceneError(f"the mesh has {len(faces):,} triangles, more than sp's limit of "
+                         f"{MAX_MESH_TRIANGLES:,} per part; decimate it (e.g. trimesh's "
+                         "simplify_quadric_decimation) or split the part", path=where)
     return vertices, faces.astype(np.int64, copy=False)
 
 

@@ -23,6 +23,7 @@ imports the ``planners`` package.
 from __future__ import annotations
 
 import logging
+import time
 from dataclasses import replace
 
 from ..errors import PlanInterrupted, PlanningError
@@ -46,6 +47,7 @@ def plan(assembly: Assembly, options: PlanOptions | None = None, *, progress=Non
     :class:`Event` as the search goes. ``planner_objects`` may give planner instances directly
     (otherwise they are loaded by name from the ``sp.planners`` entry points).
     """
+    started = time.monotonic()  # the plan's budget covers building the collision world too
     if options is not None:
         if kwargs:
             raise PlanningError("give the plan's options as a PlanOptions or as keywords, not both")
@@ -104,7 +106,7 @@ def plan(assembly: Assembly, options: PlanOptions | None = None, *, progress=Non
         ladder = [world.tolerance * f for f in MESH_TOLERANCE_STEPS]
     from dataclasses import replace as _replace
     rung_opts = _replace(opts, query_time_limit=opts.query_time_limit / len(ladder)) if len(ladder) > 1 else opts
-    s = Search(assembly, rung_opts, planners, world, progress)
+    s = Search(assembly, rung_opts, planners, world, progress, started=started)
     s.last_rung = len(ladder) == 1
     try:
         result = s.run(targets)

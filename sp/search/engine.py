@@ -26,7 +26,8 @@ log = logging.getLogger("sp")
 
 
 class Search(Outcomes, Repair):
-    def __init__(self, asm: Assembly, opts: PlanOptions, planners: list, world, progress, carry=None):
+    def __init__(self, asm: Assembly, opts: PlanOptions, planners: list, world, progress, carry=None,
+                 started: float | None = None):
         """``carry``: an earlier search of the same plan, at a finer tolerance, whose steps (valid
         here too: a coarser tolerance erodes the parts further), clock, counters and records this
         one continues from."""
@@ -38,7 +39,9 @@ class Search(Outcomes, Repair):
         self.straight = next((p for p in planners if p.name == "straight"), None)
         self.costly = [p for p in planners if p.name != "straight"]
         self.names = asm.names
-        self.t0 = time.monotonic() if carry is None else carry.t0
+        # the plan's clock: from ``started`` (the ``time.monotonic()`` when :func:`sp.search.plan`
+        # began, before the collision world was built), or now; a later rung keeps its carry's
+        self.t0 = carry.t0 if carry is not None else (time.monotonic() if started is None else started)
         self.deadline = None if opts.time_limit is None else self.t0 + opts.time_limit
         self.exp = h.Experience(enabled=opts.use_experience)
         self.axes = {p.name: h.principal_axes(p) for p in asm.parts}

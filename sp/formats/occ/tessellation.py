@@ -15,6 +15,9 @@ __all__ = ["mesh_part", "DEFAULT_ACCURACY", "ANGULAR_DEFLECTION"]
 
 #: Default chordal deflection, relative to each part's bounding-box diagonal.
 DEFAULT_ACCURACY = 1e-3
+#: The finest accuracy accepted: finer, a tessellation takes unbounded time and memory (a sphere
+#: at 1e-5 already has about half a million triangles).
+MIN_ACCURACY = 1e-5
 #: Angular deflection of the tessellation (radians): at least 18 chords on a full circle.
 ANGULAR_DEFLECTION = 0.35
 
@@ -176,9 +179,9 @@ def mesh_part(name: str, shape, *, accuracy: float | None = None, attributes=(),
     its ``brep_volume(V, dV)`` attribute."""
     from ..meshfile import repair
     acc = DEFAULT_ACCURACY if accuracy is None else float(accuracy)
-    if not (acc > 0 and math.isfinite(acc)) or acc > 0.1:
-        raise SceneError(f"mesh accuracy must be a number in (0, 0.1] (a chordal deflection relative "
-                         f"to each part's size), not {accuracy!r}", path=where)
+    if not (acc >= MIN_ACCURACY and math.isfinite(acc)) or acc > 0.1:
+        raise SceneError(f"mesh accuracy must be a number in [{MIN_ACCURACY:g}, 0.1] (a chordal deflection "
+                         f"relative to each part's size), not {accuracy!r}", path=where)
     box = bounding_box(shape)
     if box is None:
         raise SceneError("the B-rep part is empty", path=where, entity=name)
