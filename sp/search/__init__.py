@@ -16,8 +16,8 @@ and puts it all back.
 
 The package: :func:`plan` (here: the options, the tolerance ladder and the self-check),
 :mod:`.options` (:class:`PlanOptions`, :class:`Event`), :mod:`.engine` (the search itself),
-:mod:`.outcomes` (what is left, and why) and :mod:`.repair`. It receives planner objects (found through the ``sp.planners`` entry points) and never
-imports the ``planners`` package.
+:mod:`.outcomes` (what is left, and why) and :mod:`.repair`. It receives planner objects (found
+through the ``sp.planners`` entry points) and never imports the ``planners`` package.
 """
 
 from __future__ import annotations
