@@ -2,22 +2,20 @@
 
 ``sp check --oracle exact`` re-validates a plan with a method that shares nothing with the collision
 world of :mod:`sp.world` (FCL over eroded meshes, bisection of motions at a resolution from the
-parts' sizes). This module imports nothing from :mod:`sp.world`, :mod:`sp.mesh` or :mod:`planners`:
-of sp, only :mod:`sp.errors` and its own mesher :mod:`sp.oracle_solids` (which imports only
-:mod:`sp.errors` and :mod:`sp.model`). Everything that decides validity is written here: the
-pose interpolation, the sampling density, the overlap measure, the contact rule, the boundary and
-the bookkeeping of which parts are present.
+parts' sizes): of sp it imports only :mod:`sp.errors` and its own mesher :mod:`sp.oracle_solids`
+(which imports only :mod:`sp.errors` and :mod:`sp.model`). Everything that decides validity is
+written here: the interpolation, the sampling density, the overlap measure, the contact rule, the
+boundary and the bookkeeping of which parts are present.
 
 Geometry
-    Mesh parts (``.obj`` folders, manifests, ATA) are taken as :mod:`sp.formats` loaded them (the
-    loader repairs what is not closed as stored: duplicate vertices merged, slivers dropped, holes
-    filled, sheets touching along an edge kept apart) and turned into manifold3d solids here; a
-    mesh that manifold3d still refuses is merged once more by manifold3d's own ``Mesh.merge`` and
-    refused with an error naming the part if that fails too. CSG parts are meshed by the oracle's
-    own mesher, :mod:`sp.oracle_solids`, written apart from :mod:`sp.mesh` from manifold3d's
-    primitives and operations: their *nominal* meshes (no erosion; vertices on the true curves and
-    surfaces, so material inscribed where its surface is convex, cavities circumscribed where that
-    is simple; chords within ``tolerance / 8``). Nothing of :mod:`sp.mesh` is used: not its
+    Mesh parts (``.obj`` folders, manifests, ATA) are taken as :mod:`sp.formats` loaded them
+    (repaired where not closed as stored: duplicate vertices merged, slivers dropped, holes filled,
+    sheets touching along an edge kept apart) and made manifold3d solids here; one manifold3d still
+    refuses is merged once more by its ``Mesh.merge``, and refused naming the part if that fails.
+    CSG parts are meshed by the oracle's own mesher, :mod:`sp.oracle_solids` (manifold3d's
+    primitives and operations, apart from :mod:`sp.mesh`): *nominal* meshes (no erosion; vertices
+    on the true curves and surfaces, so material inscribed where convex, cavities circumscribed
+    where simple; chords within ``tolerance / 8``). Nothing of :mod:`sp.mesh` is used: not its
     tessellation, not its erosion, not its contact rule.
 
 Overlap measure
@@ -25,23 +23,21 @@ Overlap measure
     ``I = A ∩ B`` of the two meshes is computed (manifold3d), split into its connected pieces, and
     each piece's *thickness* ``2 V / S`` (twice its volume over its surface area) taken; the
     overlap is the largest of them (0 when the meshes do not intersect or only touch). For the
-    thin slab that two faces pressed into each other make (area ``a``, depth ``h``) this is ``h``
-    up to the slab's rim (``2ah / (2a + rim * h)``). The plan's rule, "overlap deeper than the
-    tolerance", is the diameter ``2r`` of the largest ball inside ``I`` (a point that lies deeper
-    than ``tol / 2`` in both parts); for a convex piece ``V / S <= r <= 3 V / S`` (inner parallel
-    bodies), so the thickness lies between ``2r / 3`` and ``2r``: it never exceeds the depth, so a
-    reported violation is a real one, and a chunky overlap (a part driven deep into another)
+    slab of two faces pressed into each other (area ``a``, depth ``h``) this is ``h`` up to the
+    rim (``2ah / (2a + rim * h)``). The plan's rule, "overlap deeper than the tolerance", is the
+    diameter ``2r`` of the largest ball inside ``I`` (a point deeper than ``tol / 2`` in both
+    parts); for a convex piece ``V / S <= r <= 3 V / S`` (inner parallel bodies), so the thickness
+    lies between ``2r / 3`` and ``2r``: a reported violation is a real one, and a chunky overlap
     shows at least a third of its depth. A curved contact pressed in (a crescent between a shaft
-    and its bore) is thinner on average than at its deepest, so where the thickness lies between a
-    quarter of the allowed overlap and the allowed overlap, the rule itself is applied: the
-    intersection is eroded by a ball (a polyhedron that encloses a ball of half the allowed
-    overlap, manifold3d's Minkowski difference), and an intersection that is not eroded away holds
-    a ball of the allowed diameter: a violation (one up to 7 % deeper may pass).
+    and its bore) is thinner on average than at its deepest, so where the thickness lies between
+    a quarter of the allowed overlap and the allowed overlap, the rule itself is applied: ``I``
+    eroded by a polyhedron ``P`` that encloses a ball of half the allowed overlap (their
+    Minkowski difference) is not empty where ``I`` holds a ball of the allowed diameter: a
+    violation (one up to 7 % deeper may pass).
 
 Contact rule (the plan's)
-    Touching is not interference: the overlap may not exceed the tolerance. Parts that already
-    overlap as assembled may keep that overlap, not deepen it: for each pair the allowed overlap is
-    its overlap at the assembled pose plus the tolerance.
+    Touching is not interference: the overlap may not exceed the tolerance. Parts that overlap as
+    assembled may keep that overlap, not deepen it: a pair may overlap by that plus the tolerance.
 
 Interpolation (``plan-format.md``)
     Between two poses ``t`` moves linearly and ``q`` (``[w, x, y, z]``) by spherical linear
@@ -54,8 +50,18 @@ Sampling
     largest distance of a vertex of the part from the world origin, about which ``R`` turns). The
     segment is cut into ``n = ceil(that / step)`` equal steps of ``s``, ``step = step_fraction *
     tolerance`` (default 1/2): no point of the moving part travels more than ``step`` between two
-    samples. A pose whose box (the part's box turned and moved, enclosing it) misses a present
-    part's box is not intersected with it: no overlap is possible there.
+    samples. A pose whose box (the part's box turned and moved) misses a present part's box is
+    not intersected with it. Along a segment a part is walked past each present part with steps
+    of ``step`` plus a lower bound of their gap (:func:`_walk`). Every sample is judged; only
+    work whose answer is known is skipped: the ball test (the Minkowski difference of ``I`` and
+    ``P``, costly; asked at most poses of a turn in contact) is answered in two exact stages.
+    (1) ``c + P`` inside ``I`` puts ``c + k v`` inside ``I`` for each vertex ``v`` of ``P`` (``k =
+    0.97``; ``k v`` is in ``P``, convex about 0), so the difference lies in ``J``, the intersection
+    of the copies ``I - k v``: an empty ``J`` answers no, as does one of less than half the volume
+    of a ball of radius ``(1 - k) d / 2`` (``d`` the diameter: a real ``c`` puts all of ``c + (1 -
+    k) P``, which holds that ball, into ``J``; round-off cannot hide it). (2) Else ``I`` is first
+    clipped to ``J``'s box grown by ``P``'s circumradius and ``d / 10``: ``c`` lies in ``J``, so
+    ``c + P`` in the clip, and the clip in ``I``: both differences are empty together.
 """
 
 from __future__ import annotations
@@ -72,17 +78,13 @@ __all__ = ["OracleReport", "Overlap", "check_exact", "interpolate", "quat_rotati
            "DEFAULT_STEP_FRACTION", "MAX_SAMPLES"]
 
 DEFAULT_STEP_FRACTION = 0.5
-"""Largest motion of any point of the moving part between two samples, as a fraction of the
-tolerance."""
+"""Largest motion of any point of the moving part between two samples, over the tolerance."""
 
 MAX_SAMPLES = 2_000_000
 """The most poses one plan is sampled at; a plan that needs more is reported, not sampled."""
 
-_CHUNK = 24
-"""Samples per chunk: a present part is clipped once per chunk to the box the chunk's poses sweep."""
-
-_COARSE = 16
-"""Every 16th sample of a segment is taken first, then the others."""
+_CHUNK = 24  # samples per chunk: a present part is clipped once per chunk to the box they sweep
+_COARSE = 16  # every 16th sample of a segment is taken first, then the others
 
 
 # ------------------------------------------------------------------------------- rotations, poses
@@ -249,12 +251,12 @@ class _Sweep:
 
 def _walk(mf, A: _Body, B: _Body, a, b, travel: float, step: float, allowed: float, search: float):
     """Walk part ``A`` from pose ``a`` to ``b`` past the present part ``B``: from each sampled pose
-    to the next, no point of ``A`` moves more than ``step`` plus the gap between the two there (a
-    lower bound of it: the distance between their boxes, or manifold3d's ``min_gap`` where the
-    solids do not intersect, up to ``search``, else 0). A point of ``A`` at least ``g`` from ``B`` moved by
-    at most ``g + step`` lies at most ``step`` inside ``B``, so no pose between two samples holds a
-    deeper overlap than a uniform sampling at ``step`` would allow. Returns ``(poses, intersections,
-    [(s, pose, overlap)])`` with every measured overlap, stopping at the first above ``allowed``."""
+    to the next, no point of ``A`` moves more than ``step`` plus a lower bound of their gap there
+    (the distance of their boxes, or manifold3d's ``min_gap`` where the solids do not intersect,
+    up to ``search``, else 0). A point of ``A`` at least ``g`` from ``B`` moved by at most ``g +
+    step`` lies at most ``step`` inside ``B``: no pose between two samples holds a deeper overlap
+    than a uniform sampling at ``step`` allows. Returns ``(poses, intersections, [(s, pose,
+    overlap)])``, every measured overlap, stopping at the first above ``allowed``."""
     s = 0.0
     poses = inter = 0
     found = []
@@ -302,19 +304,43 @@ def _walk(mf, A: _Body, B: _Body, a, b, travel: float, step: float, allowed: flo
 
 def _measure(mf, inter, allowed: float) -> float:
     """The overlap of an intersection, judged against ``allowed``: its thickness (``2 V / S``),
-    and where that lies between a quarter of ``allowed`` and ``allowed``, the plan's rule itself:
-    does the intersection hold a ball of diameter ``allowed``? (the erosion of the intersection by
-    a polyhedron enclosing a ball of radius ``allowed / 2``, manifold3d's Minkowski difference,
-    is not empty). A curved contact pressed in (a crescent) is thinner on average than at its
-    deepest; this catches it. Where it holds the ball the measure returned is ``allowed`` and a
-    little more (``BALL``)."""
+    and where that lies between a quarter of ``allowed`` and ``allowed``, the plan's rule itself
+    (:func:`_holds_ball`: a ball of diameter ``allowed`` inside; this catches a crescent); where
+    it holds the ball the measure returned is ``allowed`` and a little more (``BALL``)."""
     d = _thickness(mf, inter)
     if allowed / 4 < d <= allowed:
-        # a polyhedron that encloses the ball (its vertices on a sphere 1/cos^2(pi/n) larger): a
-        # region it does not erode away holds the ball itself, so a violation found is a real one
-        if not inter.minkowski_difference(_ball(mf, allowed)).is_empty():
+        # the polyhedron (vertices 1/cos^2(pi/n) out) encloses the ball: a violation found is real
+        if _holds_ball(mf, inter, allowed):
             return allowed * BALL
     return d
+
+
+def _holds_ball(mf, inter, diameter: float) -> bool:
+    """Whether ``inter`` holds a translate of :func:`_ball` (``diameter``): their Minkowski
+    difference is not empty, found in two cheaper stages (the module's docstring, *Sampling*)."""
+    J, tiny = inter, 0.5 * 4.0 / 3.0 * math.pi * ((1.0 - _BALL_SHRINK) * diameter / 2) ** 3
+    for v in _ball_points(mf):
+        J = J ^ inter.translate(tuple(float(c) for c in -_BALL_SHRINK * diameter * v))
+        if J.is_empty() or not J.volume() >= tiny:
+            return False
+    bb = np.asarray(J.bounding_box(), dtype=np.float64)
+    pad = diameter / 2 / math.cos(math.pi / _BALL_SEGMENTS) ** 2 + 0.1 * diameter
+    clipped = inter ^ _box(bb[:3] - pad, bb[3:] + pad, mf)
+    return not clipped.minkowski_difference(_ball(mf, diameter)).is_empty()
+
+
+_BALL_SHRINK, _BALL_POINTS = 0.97, []  # stage 1 of _holds_ball: its ball's vertices scaled by this
+
+
+def _ball_points(mf) -> np.ndarray:
+    """The vertices of :func:`_ball` for a diameter of 1, in farthest-point order."""
+    if not _BALL_POINTS:
+        v = np.asarray(_ball(mf, 1.0).to_mesh64().vert_properties, dtype=np.float64)[:, :3]
+        order = [0]
+        while len(order) < len(v):
+            order.append(int(np.argmax(np.linalg.norm(v[:, None] - v[order][None], axis=2).min(axis=1))))
+        _BALL_POINTS.append(v[order])
+    return _BALL_POINTS[0]
 
 
 def _ball(mf, diameter: float):
@@ -326,17 +352,14 @@ def _ball_depth(mf, inter, thickness: float, rel: float = 0.01) -> float:
     """The smallest diameter whose :func:`_ball` the intersection does not hold (to ``rel``), by
     bisection from its thickness: the overlap an assembled pair keeps, on the scale of the rule
     the poses are judged by."""
-    def holds(x: float) -> bool:
-        return not inter.minkowski_difference(_ball(mf, x)).is_empty()
-
     lo, hi = 0.0, 3.0 * thickness
-    while holds(hi):
+    while _holds_ball(mf, inter, hi):
         lo, hi = hi, 2.0 * hi
         if hi > 1e3 * thickness:
             return hi
     while hi - lo > rel * hi:
         mid = 0.5 * (lo + hi)
-        lo, hi = (mid, hi) if holds(mid) else (lo, mid)
+        lo, hi = (mid, hi) if _holds_ball(mf, inter, mid) else (lo, mid)
     return hi
 
 
@@ -345,8 +368,8 @@ BALL = 1.0 + 1e-9
 :func:`_measure`)."""
 
 _BALL_SEGMENTS = 12
-"""Segments of the polyhedral ball; it encloses the true ball and reaches up to 1/cos^2(pi/12)
-(7 %) beyond it, so an overlap up to 7 % deeper than allowed may pass this test."""
+"""Segments of the polyhedral ball: it encloses the true ball, reaching up to 1/cos^2(pi/12) (7 %)
+beyond it (an overlap up to 7 % deeper than allowed may pass)."""
 
 
 def _box(lo, hi, mf):
@@ -601,47 +624,46 @@ def check_exact(assembly, plan, *, tolerance: float | None = None,
                 work.append((j, a, b, n, todo))
         # first every 16th pose of the uniform samples of every segment (a bad path shows early),
         # then a walk along each segment for the pairs that have not failed
-        for phase in (0,):
-            for j, a, b, n, todo in work:
-                order = np.arange(0, n + 1, _COARSE)
-                for c0 in range(0, len(order), _CHUNK):
-                    sv = order[c0:c0 + _CHUNK] / n
-                    poses = interpolate(a, b, sv)
-                    for p in parts:
-                        todo[p] = [o for o in todo[p] if (p, o) not in bad]
-                        if not todo[p]:
+        for j, a, b, n, todo in work:
+            order = np.arange(0, n + 1, _COARSE)
+            for c0 in range(0, len(order), _CHUNK):
+                sv = order[c0:c0 + _CHUNK] / n
+                poses = interpolate(a, b, sv)
+                for p in parts:
+                    todo[p] = [o for o in todo[p] if (p, o) not in bad]
+                    if not todo[p]:
+                        continue
+                    A = bodies[p]
+                    n_poses += len(poses)
+                    # the box of the part at each pose: its box's corners turned and moved
+                    Rs = np.stack([quat_rotation(q) for q in poses[:, 3:7]])
+                    cs = np.einsum("kij,cj->kci", Rs, A.corners) + poses[:, None, :3]
+                    plo, phi = cs.min(axis=1), cs.max(axis=1)
+                    for o in todo[p]:
+                        B = bodies[o]
+                        meet = ~(np.any(plo > B.hi, axis=1) | np.any(phi < B.lo, axis=1))
+                        if not meet.any():
                             continue
-                        A = bodies[p]
-                        n_poses += len(poses)
-                        # the box of the part at each pose: its box's corners turned and moved
-                        Rs = np.stack([quat_rotation(q) for q in poses[:, 3:7]])
-                        cs = np.einsum("kij,cj->kci", Rs, A.corners) + poses[:, None, :3]
-                        plo, phi = cs.min(axis=1), cs.max(axis=1)
-                        for o in todo[p]:
-                            B = bodies[o]
-                            meet = ~(np.any(plo > B.hi, axis=1) | np.any(phi < B.lo, axis=1))
-                            if not meet.any():
-                                continue
-                            # B clipped to the chunk's box (exact: every pose of A lies inside it)
-                            pad = 1e-6 * diag + tol
-                            clo = np.maximum(plo[meet].min(axis=0) - pad, B.lo - pad)
-                            chi = np.minimum(phi[meet].max(axis=0) + pad, B.hi + pad)
-                            Bc = B.solid ^ _box(clo, chi, mf)
-                            if Bc.is_empty():
-                                continue
-                            key = (p, o)
-                            for idx in np.nonzero(meet)[0]:
-                                n_inter += 1
-                                d = _measure(mf, A.solid.transform(_matrix34(poses[idx])) ^ Bc, allowed(p, o))
-                                ov = Overlap(k, p, o, j + 1, float(sv[idx]), tuple(float(x) for x in poses[idx]),
-                                             d, allowed(p, o))
-                                if key not in best or d > best[key].measured:
-                                    best[key] = ov
-                                if d > ov.allowed:
-                                    bad[key] = ov  # the first violation found: enough to fail the pair
-                                    break
-                    if progress is not None:
-                        progress(k, j + 1, n_poses)
+                        # B clipped to the chunk's box (exact: every pose of A lies inside it)
+                        pad = 1e-6 * diag + tol
+                        clo = np.maximum(plo[meet].min(axis=0) - pad, B.lo - pad)
+                        chi = np.minimum(phi[meet].max(axis=0) + pad, B.hi + pad)
+                        Bc = B.solid ^ _box(clo, chi, mf)
+                        if Bc.is_empty():
+                            continue
+                        key = (p, o)
+                        for idx in np.nonzero(meet)[0]:
+                            n_inter += 1
+                            d = _measure(mf, A.solid.transform(_matrix34(poses[idx])) ^ Bc, allowed(p, o))
+                            ov = Overlap(k, p, o, j + 1, float(sv[idx]), tuple(float(x) for x in poses[idx]),
+                                         d, allowed(p, o))
+                            if key not in best or d > best[key].measured:
+                                best[key] = ov
+                            if d > ov.allowed:
+                                bad[key] = ov  # the first violation found: enough to fail the pair
+                                break
+                if progress is not None:
+                    progress(k, j + 1, n_poses)
         for j, a, b, n, todo in work:
             travel = n * step  # at least the segment's displacement bound (n = ceil(bound / step))
             for p in parts:

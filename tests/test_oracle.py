@@ -6,7 +6,6 @@ from __future__ import annotations
 
 import ast
 import importlib.util
-import inspect
 import math
 from dataclasses import replace
 from pathlib import Path
@@ -33,12 +32,8 @@ def _bench():
 
 
 def _tamper(name, plan, asm):
-    """A tamper of benchmarks/oracle.py applied: ``fn(plan, asm)`` (``fn(plan, names[, asm])`` in
-    its earlier form)."""
-    fn = _bench().TAMPERS[name]
-    if list(inspect.signature(fn).parameters)[1:] == ["asm"]:
-        return fn(plan, asm)
-    return fn(plan, asm.names, asm) if name == "push" else fn(plan, asm.names)
+    """A tamper of benchmarks/oracle.py applied: ``(tampered plan or None, what was done)``."""
+    return _bench().TAMPERS[name](plan, asm)
 
 
 def _box(lo, hi) -> MeshData:
@@ -352,3 +347,21 @@ def test_an_ata_plan_of_sp_is_accepted_by_both(tmp_path):
     assert plan.complete
     w, e = check(asm, plan), eo.check_exact(asm, plan)
     assert w.ok and e.ok, (w.problems, e.problems)
+
+
+
+def test_the_ball_test_shortcut_answers_as_the_minkowski_difference():
+    # _holds_ball skips the Minkowski difference only where no ball fits: the same answer as it on
+    # tilted slabs thinner and thicker than the ball, and on crescents (a shaft pressed into its bore)
+    mf = eo._mf()
+    d = 0.006
+    shapes = [mf.Manifold.cube((0.1, 0.1, t)).rotate((20, 35, 0)) for t in (0.3 * d, 0.9 * d, 1.1 * d, 3 * d)]
+    outside_bore = mf.Manifold.cube((1, 1, 1), True) - mf.Manifold.cylinder(1, 0.05, 0.05, 96, True)
+    for push in (0.4 * d, 1.5 * d, 3 * d):
+        shapes.append(mf.Manifold.cylinder(0.1, 0.05, 0.05, 96, True).translate((push, 0, 0)) ^ outside_bore)
+    answers = []
+    for inter in shapes:
+        want = not inter.minkowski_difference(eo._ball(mf, d)).is_empty()
+        assert eo._holds_ball(mf, inter, d) == want
+        answers.append(want)
+    assert answers == [False, False, True, True, False, True, True]
