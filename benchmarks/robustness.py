@@ -12,7 +12,7 @@ cases at small sizes), inputs are made from a seeded generator until the reader'
   whatever the reader let through);
 - a URDF is loaded with :meth:`sp.robot.Robot.from_urdf`;
 - a plan is read with :meth:`sp.plan.Plan.load` and, when it reads, checked with
-  :func:`sp.plan.check` against its (small) scene.
+  :func:`sp.check.check` against its (small) scene.
 
 Outcomes: *loaded* (for plans: read and checked, the check's verdict aside), *rejected*: an
 :class:`sp.errors.SpError` whose message names the file (the clean rejection the issue asks for),
