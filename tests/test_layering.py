@@ -84,6 +84,15 @@ def _type_checking_lines(tree) -> set[int]:
     return lines
 
 
+def _from_module(pkg: str, node: ast.ImportFrom) -> str:
+    """The absolute module of ``from X import ...`` in package ``pkg`` (relative imports resolved)."""
+    if not node.level:
+        return node.module or ""
+    base = pkg.split(".")
+    base = base[:len(base) - (node.level - 1)]
+    return ".".join(base + ([node.module] if node.module else []))
+
+
 def _imports(name: str):
     """``(target module, imported name or None, line)`` for each import of an sp/planners module."""
     path = MODULES[name]
@@ -99,12 +108,7 @@ def _imports(name: str):
                 if a.name.split(".")[0] in ("sp", "planners"):
                     out.append((a.name, None, node.lineno))
         elif isinstance(node, ast.ImportFrom):
-            if node.level:
-                base = pkg.split(".")
-                base = base[:len(base) - (node.level - 1)]
-                mod = ".".join(base + ([node.module] if node.module else []))
-            else:
-                mod = node.module or ""
+            mod = _from_module(pkg, node)
             if mod.split(".")[0] not in ("sp", "planners"):
                 continue
             for a in node.names:
@@ -184,12 +188,7 @@ def _module_aliases(name: str, tree) -> set[str]:
     out = set()
     for node in ast.walk(tree):
         if isinstance(node, ast.ImportFrom):
-            if node.level:
-                base = pkg.split(".")
-                base = base[:len(base) - (node.level - 1)]
-                mod = ".".join(base + ([node.module] if node.module else []))
-            else:
-                mod = node.module or ""
+            mod = _from_module(pkg, node)
             for a in node.names:
                 if f"{mod}.{a.name}" in MODULES:
                     out.add(a.asname or a.name)
