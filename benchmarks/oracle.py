@@ -36,7 +36,12 @@ applicable: the tampered path is the same motion on every step" and not counted.
   slots; on a turning path (an interior pose turns) its interior poses, else every pose of the
   path (then the path no longer starts at the assembled pose, and a placement with no turn becomes
   a half-turn about z through the origin: the same motion for a part symmetric under it, such as
-  a ring on a rod along z, so another step is taken);
+  a ring on a rod along z, so another step is taken). The variant taken must also be invalid by a
+  ground truth apart from both oracles: its path no longer starts (a removal) or ends (an
+  insertion) where the part is placed, or it puts the part into a present part (points of the part
+  pulled ``GAP`` tolerances inside it, and more than twice any allowance, lie inside the other by
+  winding numbers, at its poses and along its segments). A turned path that still moves freely
+  from the right place is a valid plan, not a tamper (ata_06397's interior poses so turned are);
 - ``swap``: a step out of order (a disassembly's last removal first, an assembly's first insertion
   last, a repair's first two removals and their insertions exchanged). The motions are the
   valid ones; what changes is which parts are present (never the same plan; it can be a valid one
@@ -365,32 +370,102 @@ def _xyzw(p):
     return p
 
 
+def _inner_points(part, tol, depth, n=400):
+    """Up to ``n`` of the part's vertices (nominal mesh), each pulled ``depth`` inside along its
+    normal: a point that lies inside another part marks an overlap at least that deep there."""
+    v, f = _mesh_of(part, tol)
+    tri = v[f]
+    fn = np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0])
+    vn = np.zeros_like(v)
+    for c in range(3):
+        np.add.at(vn, f[:, c], fn)
+    vn /= np.maximum(np.linalg.norm(vn, axis=1, keepdims=True), 1e-300)
+    rng = np.random.default_rng(0)
+    pick = np.arange(len(v)) if len(v) <= n else rng.choice(len(v), n, replace=False)
+    return v[pick] - depth * vn[pick]
+
+
+def _enters(plan, asm, k, path, idx) -> str | None:
+    """Whether the tampered ``path`` of step ``k`` puts its part into a part present then, at a
+    pose of ``idx`` or on a segment next to one (sampled so that no point of the part moves more
+    than a quarter of its smallest extent between samples, at most 64 a segment), by more than
+    ``GAP`` tolerances and more than twice any allowance of the plan: points of the part pulled
+    that deep inside it lie inside the other's nominal mesh (winding numbers). A ground truth apart
+    from both oracles: such a pose is a collision."""
+    from sp.oracle import interpolate, present_before
+    s = plan.steps[k]
+    if len(s.parts) != 1:
+        return None
+    tol = plan.tolerance
+    depth = max([GAP * tol] + [2.0 * d for _a, _b, d in plan.allowances])
+    part = asm.part(s.part)
+    pts = _inner_points(part, tol, depth)
+    v, _f = _mesh_of(part, tol)
+    extent = float(np.min(v.max(axis=0) - v.min(axis=0)))
+    reach = float(np.max(np.linalg.norm(v, axis=1)))
+    others = [(o, *_mesh_of(asm.part(o), tol)) for o in sorted(present_before(plan, asm.names, k + 1) - {s.part})]
+    path = np.asarray(path, dtype=float)
+    segs = sorted({j for i in idx for j in (i - 1, i) if 0 <= j < len(path) - 1})
+    poses = [(i, path[i]) for i in idx]
+    for j in segs:
+        a, b = path[j], path[j + 1]
+        travel = float(np.linalg.norm(b[:3] - a[:3])) + _angle(_qmul(_conj(a[3:7]), b[3:7])) * reach
+        n = int(min(64, max(2, math.ceil(travel / max(0.25 * extent, 1e-12)))))
+        poses += [(j, x) for x in interpolate(a, b, np.linspace(0.0, 1.0, n + 1)[1:-1])]
+    for i, pose in poses:
+        moved = _placed(pts, pose)
+        for o, ov, of in others:
+            near = np.all((moved >= ov.min(axis=0)) & (moved <= ov.max(axis=0)), axis=1)
+            if near.any():
+                n_in = int(np.sum(_winding(moved[near], ov, of) > 0.75))
+                if n_in:
+                    return (f"near pose {i + 1}: {n_in} of {len(pts)} points of {s.part} "
+                            f"{depth / tol:.3g} x tolerance deep inside {o}")
+    return None
+
+
+def _conj(q):
+    q = np.asarray(q, dtype=float)
+    return np.array([q[0], -q[1], -q[2], -q[3]])
+
+
 def t_quat_order(plan, asm):
     """Quaternions written ``x, y, z, w`` where ``w, x, y, z`` belongs: on a turning path its
-    interior poses, else every pose of the path; the first step (most parts present first) where
-    some tampered pose puts the part more than ``GAP`` tolerances (as a point set) from where the
-    valid pose puts it."""
+    interior poses, else (or where that enters nothing) every pose of the path; the first step
+    (most parts present first) where a tampered pose puts the part more than ``GAP`` tolerances
+    (as a point set) from where the valid pose puts it, *and* either off the part's placement at
+    the path's placed end (a jump the format forbids) or into a present part (:func:`_enters`): a
+    tampered rotation that still moves freely from the right place is a valid plan, not a tamper."""
     names = asm.names
     turning = set(_order(plan, names, lambda s: len(s.path) >= 3 and any(_turns(p[3:7]) for p in s.path[1:-1])))
     order = [k for k in _order(plan, names, lambda s: True) if k in turning] + \
             [k for k in _order(plan, names, lambda s: True) if k not in turning]
     if not order:
         return None, "no step with parts present"
+    free = None
     for k in order:
         p = plan.steps[k].path
+        variants = []
         if k in turning:
-            new = [p[0]] + [_xyzw(x) for x in p[1:-1]] + [p[-1]]
-            what = "interior poses' quaternions as x,y,z,w"
-            idx = range(1, len(p) - 1)
-        else:
-            new = [_xyzw(x) for x in p]
-            what = "every pose's quaternion as x,y,z,w (no interior pose turns)"
-            idx = range(len(p))
-        note = _different(plan, asm, k, [(i, (p[i], new[i])) for i in idx])
-        if note:
-            return _with_path(plan, k, new), f"step {k + 1}: {what} ({note})"
+            variants.append(([p[0]] + [_xyzw(x) for x in p[1:-1]] + [p[-1]], range(1, len(p) - 1),
+                             "interior poses' quaternions as x,y,z,w"))
+        variants.append(([_xyzw(x) for x in p], range(len(p)),
+                         "every pose's quaternion as x,y,z,w" + ("" if k in turning else " (no interior pose turns)")))
+        # the end of the path where the part is placed (a removal's first pose, an insertion's last)
+        placed = 0 if plan.steps[k].action == "remove" else len(p) - 1
+        for new, idx, what in variants:
+            note = _different(plan, asm, k, [(i, (p[i], new[i])) for i in idx])
+            if not note:
+                continue
+            moved = placed in idx and _different(plan, asm, k, [(placed, (p[placed], new[placed]))])
+            why = ("the path no longer starts where the part is" if plan.steps[k].action == "remove" else
+                   "the path no longer ends where the part goes") if moved else _enters(plan, asm, k, new, list(idx))
+            if why:
+                return _with_path(plan, k, new), f"step {k + 1}: {what} ({note}; {why})"
+            free = free or f"step {k + 1}: {what} moves freely ({note})"
+    if free:
+        return None, f"no tampered path enters a present part (first: {free})"
     return None, "the tampered path is the same motion on every step"
-
 
 
 def t_swap(plan, asm):
@@ -460,18 +535,9 @@ def t_push(plan, asm):
                 dirs.append(-d / np.linalg.norm(d))
                 break
         dirs += [sg * e for e in np.eye(3) for sg in (1.0, -1.0)]
-        v, f = _mesh_of(asm.part(s.part), tol)
         # points just inside the part's surface (vertices pulled in by tol/2 along their normals): a
         # push along a face leaves them off the neighbour's face, a push into it takes them inside
-        tri = v[f]
-        fn = np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0])
-        vn = np.zeros_like(v)
-        for c in range(3):
-            np.add.at(vn, f[:, c], fn)
-        vn /= np.maximum(np.linalg.norm(vn, axis=1, keepdims=True), 1e-300)
-        rng = np.random.default_rng(0)
-        pick = np.arange(len(v)) if len(v) <= 400 else rng.choice(len(v), 400, replace=False)
-        pts = v[pick] - 0.5 * tol * vn[pick]
+        pts = _inner_points(asm.part(s.part), tol, 0.5 * tol)
         others = [_mesh_of(asm.part(o), tol) for o in sorted(present_before(plan, names, k + 1) - {s.part})]
         best, best_u = 0, None
         for u in dirs:

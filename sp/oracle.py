@@ -37,7 +37,8 @@ Overlap measure
 
 Contact rule (the plan's)
     Touching is not interference: the overlap may not exceed the tolerance. Parts that overlap as
-    assembled may keep that overlap, not deepen it: a pair may overlap by that plus the tolerance.
+    assembled by ``d`` may keep that overlap, not deepen it: a pair may overlap by ``d`` plus the
+    larger of the tolerance and ``ALLOWANCE_MARGIN * d`` (a faceted thread's overlap varies by that).
 
 Interpolation (``plan-format.md``)
     Between two poses ``t`` moves linearly and ``q`` (``[w, x, y, z]``) by spherical linear
@@ -75,13 +76,11 @@ from .errors import PlanningError, SceneError
 from .oracle_solids import part_solid
 
 __all__ = ["OracleReport", "Overlap", "check_exact", "interpolate", "quat_rotation",
-           "DEFAULT_STEP_FRACTION", "MAX_SAMPLES"]
+           "DEFAULT_STEP_FRACTION", "MAX_SAMPLES", "ALLOWANCE_MARGIN"]
 
-DEFAULT_STEP_FRACTION = 0.5
-"""Largest motion of any point of the moving part between two samples, over the tolerance."""
-
-MAX_SAMPLES = 2_000_000
-"""The most poses one plan is sampled at; a plan that needs more is reported, not sampled."""
+DEFAULT_STEP_FRACTION = 0.5  # largest motion of a point of the part between samples, / tolerance
+MAX_SAMPLES = 2_000_000  # the most poses one plan is sampled at (a plan that needs more is reported)
+ALLOWANCE_MARGIN = 0.25  # the plan's rule: an overlap d as assembled may deepen by max(tol, this * d)
 
 _CHUNK = 24  # samples per chunk: a present part is clipped once per chunk to the box they sweep
 _COARSE = 16  # every 16th sample of a segment is taken first, then the others
@@ -509,7 +508,8 @@ def check_exact(assembly, plan, *, tolerance: float | None = None,
                 assembled[(a, b)] = assembled[(b, a)] = d
 
     def allowed(a, b) -> float:
-        return assembled.get((a, b), 0.0) + tol
+        d = assembled.get((a, b), 0.0)
+        return d + max(tol, ALLOWANCE_MARGIN * d)
 
     # who is present
     op = plan.operation

@@ -5,7 +5,8 @@ Contact semantics (DESIGN.md, "Contact"): touching is not interference; overlap 
 tolerance is. The world collides meshes *eroded* by half the tolerance (material shrunk, cavities
 grown, see :mod:`sp.mesh`): two parts that touch are then a tolerance apart and never collide, and two
 parts that overlap by more than the tolerance still do. Parts given as meshes (no CSG) are eroded by
-moving their vertices inward along the vertex normals.
+moving their vertices inward, mitred so that the plane of each face moves in by the erosion
+(:func:`sp.mesh.shrink_along_normals`).
 
 The world answers two questions, kept apart as OMPL keeps them: is a pose valid
 (:meth:`World.is_valid`, :meth:`World.collisions`), and is a motion valid
@@ -27,7 +28,8 @@ from . import model as m
 from .errors import SceneError
 from .mesh import Tessellation, part_mesh
 
-__all__ = ["World", "MotionCheck", "Sweep", "Counters", "default_tolerance", "MAX_WORLD_TRIANGLES"]
+__all__ = ["World", "MotionCheck", "Sweep", "Counters", "default_tolerance", "MAX_WORLD_TRIANGLES",
+           "ALLOWANCE_MARGIN"]
 
 log = logging.getLogger("sp")
 
@@ -36,6 +38,14 @@ log = logging.getLogger("sp")
 #: eroded and given a bounding-volume tree; see ``sp.formats.meshfile.MAX_MESH_TRIANGLES``). The
 #: count is checked as the meshes are built, so an over-large scene stops early.
 MAX_WORLD_TRIANGLES = 8_000_000
+
+#: The plan's rule for a pair that overlaps by ``d`` as assembled (``docs/plan-format.md``): along a
+#: motion it may overlap by ``d + max(tolerance, ALLOWANCE_MARGIN * d)``. A tessellated thread's or
+#: fit's overlap is not constant along the motion that keeps the true one: between the facet layers
+#: of a helix it deepens by the facets' deviation from the surface (measured on
+#: ``scenes/threaded/bolt_nut_rh_interfering``, 36 facets a turn: up to 16 % of its 0.019 along the
+#: whole unscrewing). The exact oracle (``sp.oracle``) states the same rule.
+ALLOWANCE_MARGIN = 0.25
 
 
 def default_tolerance(bounds: g.Box) -> float:
@@ -124,7 +134,8 @@ class World:
         parts that already overlap in the assembled state (deeper than the tolerance) are given a
         pairwise allowance: for that pair only, the meshes are eroded further, by the least amount
         that separates them as assembled (found by bisection). Motions that keep the overlap are
-        then valid and motions that deepen it are not. Each allowance is logged and listed in
+        then valid and motions that deepen it are not (by more than the tolerance or
+        :data:`ALLOWANCE_MARGIN` of it, whichever is larger). Each allowance is logged and listed in
         :attr:`allowances` (pair -> the overlap depth allowed). An overlap deeper than
         ``max_allowance`` of the smaller part's size (its smallest extent) is *gross*, a fault of
         the model rather than of its tessellation: it gets no allowance and is listed in
@@ -272,14 +283,13 @@ class World:
                     hi, ga, gb = mid, ga_m, gb_m
                 else:
                     lo = mid
-            # the pair keeps the gap that touching parts have (a tolerance): a motion may deepen
-            # the assembled overlap by less than the tolerance, as it may press touching parts
-            # together by less than the tolerance (a tessellated thread's overlap varies that much
-            # between its facet layers along the helix)
-            ga, gb = apart(hi + self.erosion)[1:]
+            # a motion may deepen the assembled overlap d by the larger of the tolerance (as it
+            # may press touching parts together by less than the tolerance) and a share of d (the
+            # facets' deviation; ALLOWANCE_MARGIN): the pair is eroded by half of that more
+            depth = self.tolerance + 2 * hi
+            ga, gb = apart(hi + 0.5 * max(self.tolerance, ALLOWANCE_MARGIN * depth))[1:]
             self._pair[(i, j)] = (fcl.CollisionObject(ga, fcl.Transform()), fcl.CollisionObject(gb, fcl.Transform()))
             self._pair[(j, i)] = (fcl.CollisionObject(gb, fcl.Transform()), fcl.CollisionObject(ga, fcl.Transform()))
-            depth = self.tolerance + 2 * hi
             self.allowances[(a, b)] = depth
             self._start_hits[i] = self._start_hits[i] - {j}
             self._start_hits[j] = self._start_hits[j] - {i}

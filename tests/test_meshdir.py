@@ -222,10 +222,10 @@ def test_unreadable_file_is_rejected(tmp_path):
 def test_overlap_as_assembled_allows_motions_that_do_not_deepen_it(tmp_path):
     """A block b that overlaps block a by 0.01 as assembled (a tolerance of 0.001), its face inside
     a's face: the world gives the pair an allowance, so the assembled pose is valid, sliding along the
-    overlap and pulling apart are valid, and pushing further in by twice the tolerance is not."""
-    from sp.world import World
-    # finely triangulated blocks: the world erodes a mesh along its vertex normals, an even offset on
-    # flat faces (at a sharp edge the offset is smaller, so edges that line up are avoided here)
+    overlap and pulling apart are valid; pushing further in is valid within the plan's margin (the
+    larger of the tolerance and ALLOWANCE_MARGIN of the overlap) and not beyond it."""
+    from sp.world import ALLOWANCE_MARGIN, World
+    # finely triangulated blocks, edges that do not line up
     for name, lo, hi in (("a", (0, 0, 0), (1, 1, 1)), ("b", (0.99, 0.2, 0.2), (2, 0.8, 0.8))):
         v, f = trimesh.remesh.subdivide_to_size(cube(lo, hi).vertices, cube(lo, hi).faces, 0.05)
         write(trimesh.Trimesh(v, f), tmp_path / f"{name}.stl")
@@ -236,7 +236,9 @@ def test_overlap_as_assembled_allows_motions_that_do_not_deepen_it(tmp_path):
     assert w.is_valid("b", g.IDENTITY)
     assert w.is_valid("b", g.pose((0, 0.1, 0))) and w.is_valid("b", g.pose((0, -0.1, 0.1)))  # sliding
     assert w.is_valid("b", g.pose((0.05, 0, 0)))                                              # apart
-    assert not w.is_valid("b", g.pose((-(allowance - 0.01) - 2e-3, 0, 0)))                   # deeper
+    margin = max(1e-3, ALLOWANCE_MARGIN * allowance)
+    assert w.is_valid("b", g.pose((-(allowance - 0.01) - 0.5 * margin, 0, 0)))         # within the margin
+    assert not w.is_valid("b", g.pose((-(allowance - 0.01) - margin - 2e-3, 0, 0)))    # deeper
     assert w.check_motion("b", g.IDENTITY, g.pose((0, 0.1, 0.1))).valid
     assert not w.check_motion("b", g.IDENTITY, g.pose((-0.05, 0.1, 0))).valid
     # without the allowance the assembled pose itself is invalid (the planners report it)

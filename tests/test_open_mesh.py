@@ -9,6 +9,7 @@ trimesh at test time: an open box (no lid) with a peg standing on its bottom ins
 from __future__ import annotations
 
 import json
+import math
 import logging
 
 import numpy as np
@@ -193,6 +194,42 @@ def test_shrink_along_normals_is_sane_on_surfaces():
     out = shrink_along_normals(v, degenerate, 0.1)
     assert np.all(np.isfinite(out)) and np.allclose(out[4:], v[4:])
     assert np.array_equal(shrink_along_normals(v, sheet, 0.0), v)
+
+
+def test_mesh_erosion_moves_every_face_in_by_d():
+    """The mitred offset: a box's and a cylinder's faces all move in by d (vertices at edges and
+    corners move by d / cos(phi / 2) and d * sqrt(3)), also where a face is cut into many
+    triangles; a knife edge sharper than the mitre limit is not mitred along its bisector."""
+    import trimesh
+    from sp.mesh import shrink_along_normals
+    from sp.mesh.surfaces import MITRE_LIMIT
+    d = 0.01
+    b = trimesh.creation.box((1.0, 2.0, 3.0))
+    for mesh in (b, b.subdivide().subdivide()):
+        out = shrink_along_normals(mesh.vertices, mesh.faces, d)
+        assert np.allclose(out.min(axis=0), mesh.vertices.min(axis=0) + d, atol=1e-12)
+        assert np.allclose(out.max(axis=0), mesh.vertices.max(axis=0) - d, atol=1e-12)
+    c = trimesh.creation.cylinder(radius=0.5, height=1.0, sections=48)
+    out = shrink_along_normals(c.vertices, c.faces, d)
+    rim = (np.abs(c.vertices[:, 2]) > 0.49) & (np.hypot(c.vertices[:, 0], c.vertices[:, 1]) > 0.4)
+    # the 48-gon's sides move in by d: its corners by d / cos(pi / 48)
+    assert np.allclose(np.hypot(out[rim, 0], out[rim, 1]), 0.5 - d / math.cos(math.pi / 48), rtol=0, atol=1e-9)
+    assert np.allclose(np.abs(out[rim, 2]), 0.5 - d, atol=1e-12)
+    # a thin wedge (10 degrees): its edge's mitre (1 / sin 5 deg = 11.5) is over the limit
+    h = math.tan(math.radians(5.0))
+    v = np.array([[0, 0, 0], [0, 1, 0], [1, 0, h], [1, 1, h], [1, 0, -h], [1, 1, -h]], float)
+    f = np.array([[0, 2, 1], [1, 2, 3], [0, 1, 4], [1, 5, 4], [2, 4, 3], [3, 4, 5], [0, 4, 2], [1, 3, 5]])
+    wedge = trimesh.Trimesh(v, f, process=False)
+    wedge.fix_normals()
+    out = shrink_along_normals(wedge.vertices, wedge.faces, d)
+    moved = np.linalg.norm(out - wedge.vertices, axis=1)
+    assert np.all(moved <= MITRE_LIMIT * d + 1e-12)
+    assert moved[0] == pytest.approx(d) and out[0, 1] == pytest.approx(d)   # by its end face only
+    # at 40 degrees (a mitre of 1 / sin 20 deg = 2.9) the edge is mitred
+    h = math.tan(math.radians(20.0))
+    v[2:, 2] = [h, h, -h, -h]
+    out = shrink_along_normals(v, wedge.faces, d)
+    assert out[0, 0] == pytest.approx(d / math.sin(math.radians(20.0)), rel=1e-6)
 
 
 # ------------------------------------------------------------------------------------ sp plan / check

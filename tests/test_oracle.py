@@ -290,18 +290,23 @@ def test_cli_oracle_both_exit_codes(tmp_path, l_slot, capsys):
 
 
 def test_cli_both_shows_a_disagreement_with_the_pose_and_both_measures(tmp_path, capsys):
-    # the two rules differ on a pre-existing overlap deepened by less than the tolerance: the world
-    # keeps the assembled overlap, the exact oracle allows it plus the tolerance
-    asm = _blocks(gap_y=-0.03)
-    from sp.formats.meshdir import write_manifest  # noqa: F401  (the scene as a file: a manifest)
+    # the two measures differ on a knife edge sharper than the world's mitre limit: the world's
+    # erosion leaves its edge where it is, so the edge pushed 2 tolerances into a block collides
+    # there; the exact oracle measures the sliver of overlap, a ball far under a tolerance across
     import trimesh
-    files = []
-    for p in asm.parts:
-        f = tmp_path / f"{p.name}.stl"
-        trimesh.Trimesh(np.asarray(p.mesh.vertices), np.asarray(p.mesh.faces), process=False).export(f)
-        files.append(f)
-    plan = _plan([_pose(), _pose((0, -0.6 * TOL, 0)), _pose((0.5, 5, 0))])
-    pf = _write(tmp_path, plan, "deeper.json")
+    h = math.tan(math.radians(5.0))   # a wedge of 10 degrees, its edge along y at x = 0
+    wv = np.array([[0, 0, 0], [0, 1, 0], [1, 0, h], [1, 1, h], [1, 0, -h], [1, 1, -h]], float)
+    wf = np.array([[0, 2, 1], [1, 2, 3], [0, 1, 4], [1, 5, 4], [2, 4, 3], [3, 4, 5], [0, 4, 2], [1, 3, 5]])
+    wedge = trimesh.Trimesh(wv, wf, process=False)
+    wedge.fix_normals()
+    block = _box([-1.0, -0.5, -0.5], [-TOL, 1.5, 0.5])
+    trimesh.Trimesh(wedge.vertices, wedge.faces, process=False).export(tmp_path / "a.stl")
+    trimesh.Trimesh(np.asarray(block.vertices), np.asarray(block.faces), process=False).export(tmp_path / "b.stl")
+    steps = (Step("a", "remove", np.array([_pose(), _pose((-3 * TOL, 0, 0)), _pose((3, 0, 0))], float), "test"),
+             Step("b", "remove", np.array([_pose(), _pose((-5, 0, 0))], float), "test"))
+    plan = Plan("disassembly", steps, TOL, g.Box(np.array([-1.1, -0.6, -0.6]), np.array([1.1, 1.6, 0.6])), True,
+                stats={"seconds": 0, "collision_checks": 0})
+    pf = _write(tmp_path, plan, "edge.json")
     w, e = check(sp.load(tmp_path), plan), eo.check_exact(sp.load(tmp_path), plan)
     if w.ok == e.ok:
         pytest.fail(f"expected the rules to differ here: world {w.problems}, exact {e.problems}")

@@ -269,10 +269,9 @@ def test_plain_plan_unscrews_the_shipped_bolts(scene):
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(strict=True, reason="interfering flanks: the world's allowance leaves no slack, "
-                                       "and a tessellated thread's overlap deepens between layers "
-                                       "along the exact helix (issue 19 item 3, open)")
 def test_planner_unscrews_interfering_flanks():
+    """Flanks that overlap as assembled: the pair's allowance (its overlap, with the plan's margin
+    for a faceted thread's variation between layers) lets the true helix out, and the plan checks."""
     import sp
     spec, asm, w = _short(pitch=0.5, clearance=-0.02, per_turn=36)
     assert ("bolt", "nut") in w.allowances

@@ -66,8 +66,8 @@ def _mesh_manifold(part: m.Part, erosion: float):
 def part_mesh(part: m.Part, *, erosion: float = 0.0, tess: Tessellation = DEFAULT_TESSELLATION):
     """A part as a ``trimesh.Trimesh`` (vertices in double precision): closed for a CSG tree or a
     closed mesh. A mesh that is a surface (``MeshData.closed`` False) is its own triangles: eroded
-    along the vertex normals where it is closed and oriented (shells that overlap), and not eroded
-    where it is open, non-orientable or flat. An open surface has no inside to shrink towards: a
+    inward (a mitred offset, :func:`shrink_along_normals`) where it is closed and oriented (shells
+    that overlap), and not eroded where it is open, non-orientable or flat. An open surface has no inside to shrink towards: a
     sheet, or a box without its lid, has parts on both sides of its faces, and moving its faces
     along their normals would close the gap on one side. So a contact with an open surface keeps
     only the other part's erosion (half the tolerance) as its margin."""

@@ -1,5 +1,6 @@
 """Triangle meshes as solids: the stated approximation of a surface (shells united, holes capped,
-convex hull), and vertices moved inward along their normals (erosion of a mesh)."""
+convex hull), and vertices moved inward so that each face moves in by the erosion (a mitred
+offset, the erosion of a mesh)."""
 
 from __future__ import annotations
 
@@ -9,7 +10,8 @@ from .. import model as m
 from ..errors import SceneError
 from .kernel import manifold3d_module, manifold_of
 
-__all__ = ["CACHE_MAX", "SHELLS", "mesh_approximation", "approximate_solid", "shrink_along_normals"]
+__all__ = ["CACHE_MAX", "MITRE_LIMIT", "SHELLS", "mesh_approximation", "approximate_solid",
+           "shrink_along_normals"]
 
 CACHE_MAX = 4096
 """The most entries of each of sp.mesh's caches (of parts' solids, of meshes' approximations)."""
@@ -117,8 +119,27 @@ def _cap_holes(v: np.ndarray, f: np.ndarray):
     return np.vstack(verts), np.vstack(tris), holes
 
 
-def shrink_along_normals(v, faces, d):
-    """Vertices moved inward by ``d`` along their (area-weighted) normals.
+MITRE_LIMIT = 6.0
+"""The farthest :func:`shrink_along_normals` moves a vertex, in erosions: the mitre of a knife edge
+whose faces meet at about 19 degrees (a sharper edge or spike is eroded by less than the rule)."""
+
+
+def shrink_along_normals(v, faces, d, *, mitre_limit: float = MITRE_LIMIT):
+    """Vertices moved inward so that the plane of each face around a vertex moves in by ``d``: a
+    *mitred* offset, the erosion of a mesh by ``d``.
+
+    At a vertex the move ``x`` solves ``n . x = -d`` for the unit normal ``n`` of each face around
+    it, in the least-squares sense with each face weighted by its angle at the vertex (a vertex
+    normal weighted so does not depend on how a face is cut into triangles). On a smooth part of
+    the surface that is ``d`` along the normal; at an edge whose faces' normals are ``phi`` apart
+    it is ``d / cos(phi / 2)`` along the bisector, and at a box's corner ``d * sqrt(3)``: each face
+    moves in by ``d``, as the exact erosion of a convex edge does. (Moving by ``d`` along the
+    averaged normal leaves a box's edges eroded by ``d * cos(45 deg)``, a rim of overlap that a
+    deep allowance, many tolerances, shows at once.) Directions in which the faces' normals do
+    not constrain the move (a plane's tangents) get none, and so do those that would need more than
+    ``mitre_limit * d`` (the bisector of a knife edge sharper than 19 degrees: such an edge moves
+    only as its other faces ask, less than its mitre); a move is capped at ``mitre_limit * d``. At a reflex edge (in a cavity) the
+    mitre also moves the faces in by ``d``; the exact erosion would round that corner.
 
     Sane on surfaces too: a vertex whose faces' normals cancel (a fold, a sheet seen from both
     sides, faces of zero area) has no inward direction and stays where it is, as does every vertex
@@ -128,17 +149,46 @@ def shrink_along_normals(v, faces, d):
     faces = np.asarray(faces, dtype=np.int64)
     if not d > 0 or len(faces) == 0:
         return v
-    with np.errstate(over="ignore", invalid="ignore"):
+    nv = len(v)
+    with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
         tri = v[faces]
         fn = np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0])
         fa = np.linalg.norm(fn, axis=1)
-        vn = np.zeros_like(v)
-        va = np.zeros(len(v))
+        good = np.isfinite(fa) & (fa > 0)
+        un = np.where(good[:, None], fn / np.where(good, fa, 1.0)[:, None], 0.0)
+        # the angle of each face at each of its corners
+        ang = np.zeros((len(faces), 3))
         for k in range(3):
-            np.add.at(vn, faces[:, k], fn)
-            np.add.at(va, faces[:, k], fa)
-        ln = np.linalg.norm(vn, axis=1)
-        ok = np.isfinite(ln) & (ln > 1e-6 * va) & (ln > 0)
-    step = np.zeros_like(v)
-    step[ok] = vn[ok] / ln[ok, None]
+            a = tri[:, (k + 1) % 3] - tri[:, k]
+            b = tri[:, (k + 2) % 3] - tri[:, k]
+            ang[:, k] = np.arctan2(np.linalg.norm(np.cross(a, b), axis=1), np.einsum("ij,ij->i", a, b))
+        ang = np.where(good[:, None] & np.isfinite(ang), ang, 0.0)
+        # per vertex: M = sum w n n^T and r = sum w n (six entries of the symmetric M, three of r)
+        pairs = ((0, 0), (1, 1), (2, 2), (0, 1), (0, 2), (1, 2))
+        M = np.zeros((nv, 3, 3))
+        r = np.zeros((nv, 3))
+        wsum = np.zeros(nv)
+        for k in range(3):
+            idx, w = faces[:, k], ang[:, k]
+            wsum += np.bincount(idx, weights=w, minlength=nv)
+            for c in range(3):
+                r[:, c] += np.bincount(idx, weights=w * un[:, c], minlength=nv)
+            for a_, b_ in pairs:
+                M[:, a_, b_] += np.bincount(idx, weights=w * un[:, a_] * un[:, b_], minlength=nv)
+        for a_, b_ in pairs[3:]:
+            M[:, b_, a_] = M[:, a_, b_]
+        ok = np.isfinite(wsum) & (wsum > 0) & np.all(np.isfinite(r), axis=1) & \
+            (np.linalg.norm(r, axis=1) > 1e-6 * wsum)
+        step = np.zeros_like(v)
+        if np.any(ok):
+            lam, vec = np.linalg.eigh(M[ok])
+            # the least-squares move (pseudo-inverse). Two faces whose normals are phi apart have
+            # eigenvalues in the ratio tan^2(phi / 2) and a mitre of 1 / cos(phi / 2): directions
+            # with a ratio below 1 / (limit^2 - 1) would need more than the limit and are left out
+            keep = lam > (lam[:, -1:] / (mitre_limit ** 2 - 1.0))
+            coef = np.einsum("nij,ni->nj", vec, r[ok]) / np.where(keep, lam, 1.0)
+            x = np.einsum("nij,nj->ni", vec, np.where(keep, coef, 0.0))
+            size = np.linalg.norm(x, axis=1)
+            x *= np.minimum(1.0, mitre_limit / np.where(size > 0, size, 1.0))[:, None]
+            step[ok] = x
     return v - d * step
