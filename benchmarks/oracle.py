@@ -671,36 +671,17 @@ def explain(asm, plan, d, world_tol, ex) -> list[str]:
 
 def _exact(asm, plan, step_fraction, limit):
     """``("ok", report)``, ``("timeout", None)`` or ``("error", message)``: the exact check in a
-    forked child, given ``limit`` seconds (``None``: no limit, in this process)."""
+    forked child (:func:`sp.check.check_exact_within`), given ``limit`` seconds (``None``: no
+    limit, in this process)."""
     from sp import oracle as eo
-    if limit is None:
-        try:
-            return "ok", eo.check_exact(asm, plan, step_fraction=step_fraction)
-        except Exception as ex:  # noqa: BLE001 - reported, as the child's are
-            return "error", f"{type(ex).__name__}: {ex}"
-    import multiprocessing as mp
-    ctx = mp.get_context("fork")
-    rd, wr = ctx.Pipe(duplex=False)
-
-    def child():
-        try:
-            wr.send(("ok", eo.check_exact(asm, plan, step_fraction=step_fraction)))
-        except BaseException as ex:  # noqa: BLE001
-            wr.send(("error", f"{type(ex).__name__}: {ex}"))
-
-    proc = ctx.Process(target=child, daemon=True)
-    proc.start()
-    wr.close()
+    from sp.check import NoVerdict, check_exact_within
     try:
-        out = rd.recv() if rd.poll(limit) else ("timeout", None)
-    except EOFError:
-        out = ("error", f"the exact check's process ended with code {proc.exitcode}")
-    proc.join(1)
-    if proc.is_alive():
-        proc.kill()
-        proc.join()
-    rd.close()
-    return out
+        if limit is None:
+            return "ok", eo.check_exact(asm, plan, step_fraction=step_fraction)
+        rep = check_exact_within(asm, plan, limit, step_fraction=step_fraction)
+    except Exception as ex:  # noqa: BLE001 - reported in the table
+        return "error", f"{type(ex).__name__}: {ex}"
+    return ("timeout", None) if isinstance(rep, NoVerdict) else ("ok", rep)
 
 
 def check_one(asm, plan, step_fraction, exact_limit=None):

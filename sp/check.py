@@ -15,7 +15,7 @@ import numpy as np
 from . import geometry as g
 from .plan import Plan
 
-__all__ = ["CheckReport", "check", "MAX_SEGMENT_SAMPLES", "FAR"]
+__all__ = ["CheckReport", "check", "MAX_SEGMENT_SAMPLES", "FAR", "NoVerdict", "check_exact_within"]
 
 
 @dataclass(frozen=True)
@@ -274,6 +274,74 @@ def _model_diagonal(assembly) -> float:
     for o in boxes[1:]:
         b = b.union(o)
     return b.diagonal
+
+
+@dataclass(frozen=True)
+class NoVerdict:
+    """The exact oracle ran out of its seconds: how far it got (no overlap beyond the rule was
+    found before that; it proves nothing about the rest)."""
+
+    seconds: float
+    step: int | None
+    """1-based step it was in (None: before the first report of progress)."""
+    segment: int | None
+    poses: int
+
+    def line(self) -> str:
+        where = (f"stopped in step {self.step}, segment {self.segment}, after {self.poses} poses sampled"
+                 if self.step is not None else "stopped before it finished its first segment")
+        return (f"exact: no verdict within {self.seconds:g} s: {where}, with no overlap beyond the rule "
+                "found before it")
+
+
+def check_exact_within(assembly, plan: Plan, seconds: float, **options):
+    """:func:`sp.oracle.check_exact` in a forked child process given ``seconds``: its
+    :class:`~sp.oracle.OracleReport`, or a :class:`NoVerdict` that says where it was when the time
+    was up (one exact intersection can take seconds, so the child is stopped, not asked to stop).
+    An error in the child is raised here as a :class:`~sp.errors.PlanningError`."""
+    import multiprocessing as mp
+    import time
+
+    from .errors import PlanningError
+    from .oracle import check_exact
+    seconds = _positive(seconds, "the exact oracle's time limit")
+    ctx = mp.get_context("fork")
+    rd, wr = ctx.Pipe(duplex=False)
+
+    def child():  # pragma: no cover - runs in the forked child
+        try:
+            wr.send(("ok", check_exact(assembly, plan, progress=lambda k, j, n: wr.send(("at", (k, j, n))),
+                                       **options)))
+        except BaseException as e:  # noqa: BLE001 - sent to the parent, which raises it
+            wr.send(("error", f"{e}" if isinstance(e, PlanningError) else f"{type(e).__name__}: {e}"))
+
+    proc = ctx.Process(target=child, daemon=True)
+    proc.start()
+    wr.close()
+    deadline = time.monotonic() + seconds
+    at, out = (None, None, 0), None
+    try:
+        while out is None:
+            left = deadline - time.monotonic()
+            if left <= 0 or not rd.poll(left):
+                break
+            kind, val = rd.recv()
+            if kind == "at":
+                at = val
+            else:
+                out = (kind, val)
+    except EOFError:
+        out = ("error", f"the exact check's process ended with code {proc.exitcode}")
+    finally:
+        if proc.is_alive() and out is None:
+            proc.kill()
+        proc.join()
+        rd.close()
+    if out is None:
+        return NoVerdict(seconds, *at)
+    if out[0] == "error":
+        raise PlanningError(f"exact check: {out[1]}")
+    return out[1]
 
 
 class _CallableModule(types.ModuleType):

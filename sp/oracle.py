@@ -76,11 +76,15 @@ from .errors import PlanningError, SceneError
 from .oracle_solids import part_solid
 
 __all__ = ["OracleReport", "Overlap", "check_exact", "interpolate", "quat_rotation",
-           "DEFAULT_STEP_FRACTION", "MAX_SAMPLES", "ALLOWANCE_MARGIN"]
+           "DEFAULT_STEP_FRACTION", "MAX_SAMPLES", "ALLOWANCE_MARGIN", "allowed_overlap"]
 
 DEFAULT_STEP_FRACTION = 0.5  # largest motion of a point of the part between samples, / tolerance
 MAX_SAMPLES = 2_000_000  # the most poses one plan is sampled at (a plan that needs more is reported)
 ALLOWANCE_MARGIN = 0.25  # the plan's rule: an overlap d as assembled may deepen by max(tol, this * d)
+
+
+def allowed_overlap(d: float, tol: float) -> float:
+    return d + max(tol, ALLOWANCE_MARGIN * d)  # the plan's rule (module docstring, *Contact rule*)
 
 _CHUNK = 24  # samples per chunk: a present part is clipped once per chunk to the box they sweep
 _COARSE = 16  # every 16th sample of a segment is taken first, then the others
@@ -362,9 +366,7 @@ def _ball_depth(mf, inter, thickness: float, rel: float = 0.01) -> float:
     return hi
 
 
-BALL = 1.0 + 1e-9
-"""An overlap reported as ``allowed * BALL`` holds a ball of the allowed diameter (see
-:func:`_measure`)."""
+BALL = 1.0 + 1e-9  # an overlap reported as allowed * BALL holds a ball of the allowed diameter
 
 _BALL_SEGMENTS = 12
 """Segments of the polyhedral ball: it encloses the true ball, reaching up to 1/cos^2(pi/12) (7 %)
@@ -507,9 +509,7 @@ def check_exact(assembly, plan, *, tolerance: float | None = None,
                 d = max(d, _ball_depth(mf, inter, d))
                 assembled[(a, b)] = assembled[(b, a)] = d
 
-    def allowed(a, b) -> float:
-        d = assembled.get((a, b), 0.0)
-        return d + max(tol, ALLOWANCE_MARGIN * d)
+    allowed = lambda a, b: allowed_overlap(assembled.get((a, b), 0.0), tol)  # noqa: E731
 
     # who is present
     op = plan.operation

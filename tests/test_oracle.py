@@ -17,6 +17,7 @@ import sp
 from sp import geometry as g
 from sp import oracle as eo
 from sp.cli import main
+from sp.errors import PlanningError
 from sp.model import Assembly, MeshData, Part
 from sp.check import check
 from sp.plan import Plan, Step
@@ -287,6 +288,29 @@ def test_cli_oracle_both_exit_codes(tmp_path, l_slot, capsys):
     assert "overlaps" in out and "world:" not in out
     assert main(["check", scene, good, "--oracle", "exact", "--step-fraction", "0"]) == 1
     assert "--step-fraction must be a positive number" in capsys.readouterr().err
+
+
+def test_exact_oracle_within_a_time_limit(tmp_path, l_slot, capsys):
+    """The exact oracle runs in a child given its seconds: a report when it finishes, else no
+    verdict (where it stopped), exit 2 at the CLI, never a verdict made up; errors come back."""
+    from sp.check import NoVerdict, check_exact_within
+    asm, plan = l_slot
+    rep = check_exact_within(asm, plan, 600)
+    assert rep.ok and rep.intersections > 0
+    late = check_exact_within(asm, plan, 1e-4)   # the child's meshing alone takes longer
+    assert isinstance(late, NoVerdict) and "no verdict within 0.0001 s" in late.line()
+    with pytest.raises(PlanningError, match="step fraction"):
+        check_exact_within(asm, plan, 600, step_fraction=-1.0)
+    scene, pf = str(ROOT / "scenes" / "l_slot.sp"), _write(tmp_path, plan, "p.json")
+    assert main(["check", scene, pf, "--oracle", "exact", "--time-limit", "0.0001"]) == 2
+    assert "exact: no verdict within 0.0001 s" in capsys.readouterr().out
+    assert main(["check", scene, pf, "--oracle", "both", "--time-limit", "0.0001"]) == 2
+    assert "world: ok" in capsys.readouterr().err
+    bad_plan, _ = _tamper("push", plan, asm)
+    bad = _write(tmp_path, bad_plan, "bad.json")
+    assert main(["check", scene, bad, "--oracle", "both", "--time-limit", "0.0001"]) == 1  # the world's verdict
+    assert main(["check", scene, pf, "--oracle", "exact", "--time-limit", "0"]) == 1
+    assert "--time-limit must be a positive number" in capsys.readouterr().err
 
 
 def test_cli_both_shows_a_disagreement_with_the_pose_and_both_measures(tmp_path, capsys):

@@ -146,6 +146,9 @@ def _parser() -> argparse.ArgumentParser:
     q.add_argument("--step-fraction", type=float, default=None,
                    help="exact oracle: largest move of any point of the part between two samples, as a "
                         "fraction of the tolerance (default 0.5)")
+    q.add_argument("--time-limit", type=float, default=EXACT_TIME_LIMIT, metavar="SECONDS",
+                   help="exact oracle: the seconds it may take (default %(default)g); past them it "
+                        "gives no verdict, says how far it got, and sp check exits 2")
 
     q = convert = add("convert", "convert a scene: .sp, .igs/.iges, .stl, .obj, .ply, .glb")
     q.add_argument("scene")
@@ -389,13 +392,19 @@ def _reason(u) -> str:
     return text
 
 
+EXACT_TIME_LIMIT = 600.0
+"""Seconds ``sp check --oracle exact`` may take by default. It samples every pose of a motion in
+contact exactly, at about 0.3 s a pose with a ball test: an interfering thread unscrewed over three
+turns (about 150,000 poses) would take hours."""
+
+
 def cmd_check(args, ui: UI) -> int:
     import math
 
     from ..errors import PlanningError
     from ..check import check
     from ..plan import Plan
-    for opt in ("resolution", "tolerance", "step_fraction"):
+    for opt in ("resolution", "tolerance", "step_fraction", "time_limit"):
         v = getattr(args, opt, None)
         if v is not None and not (math.isfinite(v) and v > 0):
             raise PlanningError(f"--{opt.replace('_', '-')} must be a positive number, not {v:g}")
@@ -405,15 +414,28 @@ def cmd_check(args, ui: UI) -> int:
     rep = ex = None
     if oracle in ("world", "both"):
         rep = check(asm, p, resolution=args.resolution, tolerance=args.tolerance)
+    from .. import oracle as eo
+    stopped = None
     if oracle in ("exact", "both"):
-        from .. import oracle as eo
-        ex = eo.check_exact(asm, p, tolerance=args.tolerance,
-                            step_fraction=args.step_fraction or eo.DEFAULT_STEP_FRACTION)
+        from ..check import NoVerdict, check_exact_within
+        ex = check_exact_within(asm, p, getattr(args, "time_limit", None) or EXACT_TIME_LIMIT,
+                                tolerance=args.tolerance,
+                                step_fraction=args.step_fraction or eo.DEFAULT_STEP_FRACTION)
+        if isinstance(ex, NoVerdict):
+            stopped, ex = ex.line() + " (--time-limit)", None
     tag = (lambda name: f"{name}: ") if oracle == "both" else (lambda name: "")
     for msg in rep.problems if rep is not None else ():
         print(f"{args.plan}: {tag('world')}{msg}")
     for msg in ex.problems if ex is not None else ():
         print(f"{args.plan}: {tag('exact')}{msg}")
+    if stopped:
+        print(f"{args.plan}: {stopped}")
+        if rep is not None and not rep.ok:
+            return 1
+        if rep is not None:
+            ui.info(f"world: ok: {len(p.steps)} steps hold ({rep.checks} collision checks at resolution "
+                    f"{rep.resolution:.4g}, tolerance {rep.tolerance:.4g})")
+        return 2
     if oracle == "both":
         import numpy as np
 
@@ -444,7 +466,8 @@ def cmd_check(args, ui: UI) -> int:
                         continue
                     pose = interpolate(a, b, mc.last_valid)
                     ov = eo.overlaps_at(asm, part, sorted(mc.blockers), pose, ex.tolerance)
-                    allow = {k: ex.tolerance + ex.assembled.get(tuple(sorted((part, k))), 0.0) for k in ov}
+                    allow = {k: eo.allowed_overlap(ex.assembled.get(tuple(sorted((part, k))), 0.0), ex.tolerance)
+                             for k in ov}
                     print(f"  world's first collision: {part} with {', '.join(sorted(mc.blockers))} at segment "
                           f"{j}, s~{mc.last_valid:.4f}, pose [{', '.join(f'{x:.6g}' for x in pose)}]; exact "
                           "there: " + ", ".join(f"{k} {v:.4g} (allowed {allow[k]:.4g})" for k, v in ov.items()))
