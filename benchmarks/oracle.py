@@ -46,10 +46,12 @@ applicable: the tampered path is the same motion on every step" and not counted.
   last, a repair's first two removals and their insertions exchanged). The motions are the
   valid ones; what changes is which parts are present (never the same plan; it can be a valid one
   where the two steps do not meet);
-- ``push``: the part first moved twice the tolerance against its way out, into what it rests on,
-  along the direction that takes the most of its points (just inside its surface) into a present
-  part, by winding numbers on the nominal meshes; not applicable where no direction takes any in.
-  (Two tolerances is less than ``GAP``: the push is measured by what it enters, not by how far);
+- ``push``: the part first moved twice what the contact rule lets it deepen a contact (twice the
+  tolerance; for a part in a pair that overlaps by ``d`` as assembled, twice ``max(tolerance,
+  ALLOWANCE_MARGIN * d)``, the rule's margin) against its way out, into what it rests on, along
+  the direction that takes the most of its points (just inside its surface) into a present part,
+  by winding numbers on the nominal meshes; not applicable where no direction takes any in. (Two
+  tolerances is less than ``GAP``: the push is measured by what it enters, not by how far);
 - ``wrong-hand``: every turn of a turning path made the other way about its own screw axis (a helix
   of the wrong hand where the turn also advances along the axis); a part symmetric about that axis
   with no thread is moved the same way, so it must differ at some pose as above.
@@ -409,7 +411,7 @@ def _enters(plan, asm, k, path, idx) -> str | None:
     poses = [(i, path[i]) for i in idx]
     for j in segs:
         a, b = path[j], path[j + 1]
-        travel = float(np.linalg.norm(b[:3] - a[:3])) + _angle(_qmul(_conj(a[3:7]), b[3:7])) * reach
+        travel = float(np.linalg.norm(b[:3] - a[:3])) + _angle(_qmul(b[3:7], a[3:7] * [1, -1, -1, -1])) * reach
         n = int(min(64, max(2, math.ceil(travel / max(0.25 * extent, 1e-12)))))
         poses += [(j, x) for x in interpolate(a, b, np.linspace(0.0, 1.0, n + 1)[1:-1])]
     for i, pose in poses:
@@ -422,11 +424,6 @@ def _enters(plan, asm, k, path, idx) -> str | None:
                     return (f"near pose {i + 1}: {n_in} of {len(pts)} points of {s.part} "
                             f"{depth / tol:.3g} x tolerance deep inside {o}")
     return None
-
-
-def _conj(q):
-    q = np.asarray(q, dtype=float)
-    return np.array([q[0], -q[1], -q[2], -q[3]])
 
 
 def t_quat_order(plan, asm):
@@ -515,10 +512,10 @@ def _mesh_of(part, tol):
 
 
 def t_push(plan, asm):
-    """The part moved 2 x tolerance into a neighbour, before its path: along the axis direction (or
-    against its way out) that takes the most of its vertices inside a present part (by winding
-    numbers on the nominal meshes)."""
-    from sp.oracle import present_before
+    """The part moved into a neighbour by twice what the contact rule lets it deepen a contact,
+    before its path: along the axis direction (or against its way out) that takes the most of its
+    vertices inside a present part (by winding numbers on the nominal meshes)."""
+    from sp.oracle import allowed_overlap, present_before
     names = asm.names
     counts = _present_counts(plan, names)
     order = sorted(range(len(plan.steps)), key=lambda k: (-counts[k], k))
@@ -538,10 +535,12 @@ def t_push(plan, asm):
         # points just inside the part's surface (vertices pulled in by tol/2 along their normals): a
         # push along a face leaves them off the neighbour's face, a push into it takes them inside
         pts = _inner_points(asm.part(s.part), tol, 0.5 * tol)
+        # twice the rule's slack: the tolerance, or the margin of a pair that overlaps as assembled
+        push = 2.0 * max([tol] + [allowed_overlap(d, tol) - d for a, b, d in plan.allowances if s.part in (a, b)])
         others = [_mesh_of(asm.part(o), tol) for o in sorted(present_before(plan, names, k + 1) - {s.part})]
         best, best_u = 0, None
         for u in dirs:
-            moved = pts + 2 * tol * u
+            moved = pts + push * u
             inside = np.zeros(len(pts), bool)
             for ov, of in others:
                 near = np.all((moved >= ov.min(axis=0)) & (moved <= ov.max(axis=0)), axis=1)
@@ -553,14 +552,14 @@ def t_push(plan, asm):
         if best_u is None:
             continue
         pushed = np.array(path[0], dtype=float)
-        pushed[:3] += 2 * tol * best_u
+        pushed[:3] += push * best_u
         new = [path[0], pushed] + list(path[1:])
         if s.action == "insert":
             new = new[::-1]
-        return _with_path(plan, k, new), (f"step {k + 1}: first moved 2 x tolerance along "
+        return _with_path(plan, k, new), (f"step {k + 1}: first moved {push / tol:.3g} x tolerance along "
                                           f"[{', '.join(f'{x:.3g}' for x in best_u)}] ({best} of {len(pts)} "
                                           "sampled points then inside a neighbour)")
-    return None, "no step whose part a push of 2 x tolerance takes into a neighbour"
+    return None, "no step whose part a push of twice the rule's slack takes into a neighbour"
 
 
 def _quat_of_axis_angle(u, th) -> np.ndarray:

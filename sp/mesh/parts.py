@@ -67,10 +67,10 @@ def part_mesh(part: m.Part, *, erosion: float = 0.0, tess: Tessellation = DEFAUL
     """A part as a ``trimesh.Trimesh`` (vertices in double precision): closed for a CSG tree or a
     closed mesh. A mesh that is a surface (``MeshData.closed`` False) is its own triangles: eroded
     inward (a mitred offset, :func:`shrink_along_normals`) where it is closed and oriented (shells
-    that overlap), and not eroded where it is open, non-orientable or flat. An open surface has no inside to shrink towards: a
-    sheet, or a box without its lid, has parts on both sides of its faces, and moving its faces
-    along their normals would close the gap on one side. So a contact with an open surface keeps
-    only the other part's erosion (half the tolerance) as its margin."""
+    that overlap), and not eroded where it is open, non-orientable or flat. An open surface has no
+    inside to shrink towards: a sheet, or a box without its lid, has parts on both sides of its
+    faces, and moving its faces along their normals would close the gap on one side. So a contact
+    with an open surface keeps only the other part's erosion (half the tolerance) as its margin."""
     import trimesh
     if part.mesh is not None and not part.mesh.closed:
         f = np.asarray(part.mesh.faces, dtype=np.int64)

@@ -121,7 +121,7 @@ def _cap_holes(v: np.ndarray, f: np.ndarray):
 
 MITRE_LIMIT = 6.0
 """The farthest :func:`shrink_along_normals` moves a vertex, in erosions: the mitre of a knife edge
-whose faces meet at about 19 degrees (a sharper edge or spike is eroded by less than the rule)."""
+whose faces meet at about 19 degrees (a sharper edge or a spike is eroded by less than its mitre)."""
 
 
 def shrink_along_normals(v, faces, d, *, mitre_limit: float = MITRE_LIMIT):
@@ -138,8 +138,9 @@ def shrink_along_normals(v, faces, d, *, mitre_limit: float = MITRE_LIMIT):
     deep allowance, many tolerances, shows at once.) Directions in which the faces' normals do
     not constrain the move (a plane's tangents) get none, and so do those that would need more than
     ``mitre_limit * d`` (the bisector of a knife edge sharper than 19 degrees: such an edge moves
-    only as its other faces ask, less than its mitre); a move is capped at ``mitre_limit * d``. At a reflex edge (in a cavity) the
-    mitre also moves the faces in by ``d``; the exact erosion would round that corner.
+    only as its other faces ask, less than its mitre); a move is capped at ``mitre_limit * d``.
+    At a reflex edge (in a cavity) the mitre also moves the faces in by ``d``; the exact erosion
+    would round that corner.
 
     Sane on surfaces too: a vertex whose faces' normals cancel (a fold, a sheet seen from both
     sides, faces of zero area) has no inward direction and stays where it is, as does every vertex
