@@ -304,7 +304,7 @@ def check_exact_within(assembly, plan: Plan, seconds: float, **options):
 
     from .errors import PlanningError
     from .oracle import check_exact
-    seconds = _positive(seconds, "the exact oracle's time limit")
+    seconds = _positive(seconds, "exact oracle's time limit")
     ctx = mp.get_context("fork")
     rd, wr = ctx.Pipe(duplex=False)
 
