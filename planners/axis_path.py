@@ -23,11 +23,11 @@ from __future__ import annotations
 
 import heapq
 import math
-import time
 from dataclasses import dataclass
 
 import numpy as np
 
+from sp import clock
 from sp import geometry as g
 from sp.errors import PlanningError
 from sp.query import RemovalQuery, RemovalResult, Status
@@ -102,7 +102,7 @@ def slide(world, name: str, position, direction, limit: float, step: float, *, r
             elif not ok and open_since[k] is not None:
                 runs[k].append((open_since[k], last - step))
                 open_since[k] = None
-        if deadline is not None and i % 16 == 0 and time.monotonic() > deadline:
+        if deadline is not None and i % 16 == 0 and clock.now() > deadline:
             free = s
             break
     for k in range(len(sides)):
@@ -203,7 +203,7 @@ class AxisPathPlanner:
         blockers: set[str] = set()
         expanded = 0
         while heap:
-            if time.monotonic() > deadline:
+            if clock.now() > deadline:
                 return None, frozenset(blockers), checks, expanded, True
             segs, length, _, idx = heapq.heappop(heap)
             pos, _, arrived = nodes[idx]

@@ -38,11 +38,11 @@ a centreline a little off at a bend), or both; the correction is kept for the re
 from __future__ import annotations
 
 import math
-import time
 from dataclasses import dataclass
 
 import numpy as np
 
+from sp import clock
 from sp import geometry as g
 from sp.query import RemovalQuery, RemovalResult, Status
 
@@ -409,7 +409,7 @@ class FollowPlanner:
         k = 0
         while k < len(poses) - 1:
             k += 1
-            if time.monotonic() > deadline:
+            if clock.now() > deadline:
                 return None
             nxt = ride.pose(k, twist, offset) if ride is not None else poses[k]
             mc = world.check_motion(part, path[-1], nxt, resolution=fine)
@@ -447,7 +447,7 @@ class FollowPlanner:
             dirs = [np.zeros(3)] if mag == 0.0 else [d * (mag * tol) for d in ride.across(k)]
             twists = (0.0,) + (_TWISTS if isinstance(ride, _Ride) else ())
             for dt in twists:
-                if time.monotonic() > deadline:
+                if clock.now() > deadline:
                     return None
                 for d in dirs:
                     if mag == 0.0 and dt == 0.0:

@@ -45,11 +45,11 @@ from __future__ import annotations
 
 import heapq
 import math
-import time
 from dataclasses import dataclass
 
 import numpy as np
 
+from sp import clock
 from sp import geometry as g
 from sp.errors import PlanningError
 from sp.query import RemovalQuery, RemovalResult, Status
@@ -243,7 +243,7 @@ class HingePlanner:
                     continue
                 if checks >= budget:
                     return None, False
-                if checks % 32 == 0 and time.monotonic() > deadline:
+                if checks % 32 == 0 and clock.now() > deadline:
                     return None, True
                 p = pose(*cell)
                 checks += 1

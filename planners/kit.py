@@ -27,11 +27,11 @@ needs the same few things, and they live here, once:
 from __future__ import annotations
 
 import math
-import time
 from dataclasses import dataclass, field
 
 import numpy as np
 
+from sp import clock
 from sp import geometry as g
 from sp.geometry import direction_label
 from sp.query import RemovalQuery, RemovalResult, Status
@@ -46,18 +46,18 @@ __all__ = ["Budget", "FINE_FACTOR", "fine_resolution", "PathCheck", "check_path"
 
 @dataclass
 class Budget:
-    """A planner's time and work on one query: a deadline (``time.monotonic()``), the planner's
-    clock (``time.perf_counter()`` at its start) and the world's check counter at its start.
+    """A planner's time and work on one query: a deadline (``clock.now()``), the planner's
+    clock (``clock.now()`` at its start) and the world's check counter at its start.
 
     Make it with :meth:`of` as the planner starts; test :meth:`expired` (or pass :attr:`deadline`
     to code that compares the clock itself) and give a stage its own, shorter budget with
     :meth:`sub`. :attr:`seconds` and :attr:`checks` are what the result reports."""
 
     deadline: float
-    """Absolute ``time.monotonic()`` after which the planner must stop."""
+    """Absolute ``clock.now()`` after which the planner must stop."""
     world: object = None
     """The world whose checks are counted (None: :attr:`checks` is 0)."""
-    t0: float = field(default_factory=time.perf_counter)
+    t0: float = field(default_factory=clock.now)
     checks0: int = 0
 
     @classmethod
@@ -69,34 +69,34 @@ class Budget:
         ``query_limit=False``: only the plan's deadline (``query.deadline``, none when it is None)
         bounds it, not the query's ``time_limit``: for the straight moves, which cost a few sweeps
         and which the search asks for even where a part has spent its query time."""
-        t0 = time.perf_counter()
+        t0 = clock.now()
         if query_limit:
             left = query.time_left() if max_seconds is None else min(query.time_left(), max_seconds)
-            deadline = time.monotonic() + left
+            deadline = clock.now() + left
         else:
             deadline = math.inf if query.deadline is None else query.deadline
             if max_seconds is not None:
-                deadline = min(deadline, time.monotonic() + max_seconds)
+                deadline = min(deadline, clock.now() + max_seconds)
         world = query.world
         c0 = world.counters.checks if world is not None else 0
         return cls(deadline, world, t0, c0)
 
     def left(self) -> float:
         """Seconds left (never negative; infinite without a deadline)."""
-        return max(0.0, self.deadline - time.monotonic())
+        return max(0.0, self.deadline - clock.now())
 
     def expired(self) -> bool:
-        return time.monotonic() > self.deadline
+        return clock.now() > self.deadline
 
     def sub(self, seconds: float) -> "Budget":
         """A budget for one stage: at most ``seconds`` from now, within this one (same clock and
         check counter)."""
-        return Budget(min(self.deadline, time.monotonic() + seconds), self.world, self.t0, self.checks0)
+        return Budget(min(self.deadline, clock.now() + seconds), self.world, self.t0, self.checks0)
 
     @property
     def seconds(self) -> float:
         """Seconds since the planner started."""
-        return time.perf_counter() - self.t0
+        return clock.now() - self.t0
 
     @property
     def checks(self) -> int:
@@ -110,15 +110,15 @@ class Budget:
 def refusal(name: str, query: RemovalQuery, t0: float) -> RemovalResult | None:
     """The answer of a single-part planner that cannot take this query, or None: a group of parts
     (they move straight only), or a part that collides at its assembled pose (``INVALID_START``
-    with the parts it hits). ``t0``: the planner's ``time.perf_counter()`` at the start
+    with the parts it hits). ``t0``: the planner's ``clock.now()`` at the start
     (:attr:`Budget.t0`)."""
     if not isinstance(query.part, str):
-        return RemovalResult(Status.BLOCKED, name, seconds=time.perf_counter() - t0,
+        return RemovalResult(Status.BLOCKED, name, seconds=clock.now() - t0,
                              tried=(f"{name} (groups move straight only)",))
     hits = query.world.collisions(query.part, g.IDENTITY)
     if hits:
         return RemovalResult(Status.INVALID_START, name, blockers=hits, complete=True,
-                             seconds=time.perf_counter() - t0, checks=1, tried=("start pose",))
+                             seconds=clock.now() - t0, checks=1, tried=("start pose",))
     return None
 
 
@@ -257,7 +257,7 @@ def shortcut(world, part: str, path, resolution: float | None = None,
     """Greedy shortcuts checked by the world at ``resolution`` (default :func:`fine_resolution`):
     from each kept pose, the farthest later pose it reaches in one valid motion (found by halving
     the jump; deterministic). The ends are kept; every motion of the result has been checked. After
-    ``deadline`` (``time.monotonic()``) the rest of the path is kept as it is."""
+    ``deadline`` (``clock.now()``) the rest of the path is kept as it is."""
     res = fine_resolution(world) if resolution is None else resolution
     path = np.asarray(path, dtype=np.float64)
     if len(path) <= 2:
@@ -267,7 +267,7 @@ def shortcut(world, part: str, path, resolution: float | None = None,
     while i < n - 1:
         j = n - 1
         while j > i + 1:
-            if deadline is not None and time.monotonic() > deadline:
+            if deadline is not None and clock.now() > deadline:
                 j = i + 1
                 break
             if world.check_motion(part, path[i], path[j], resolution=res).valid:

@@ -53,7 +53,9 @@ its inputs and the planner's termination (and on which run finds it: a run that 
 within its time finds the same one again): planners that stop at their first solution (RRTConnect, RRT, KPIECE, and
 the optimising planners, given a cost threshold that any path meets unless ``optimize`` is set) give
 the same path in a fresh process and in one that has planned before. Runs that end on the time
-limit are not reproducible. PRM and PRMstar are refused (see ``_THREADED``).
+limit depend on the machine's speed, unless the plan runs on the work clock (``--reproducible``,
+:mod:`sp.clock`): then a stage's share is so much collision work, and the same on any machine. PRM
+and PRMstar are refused (see ``_THREADED``).
 
 Log noise. OMPL's own log is silenced unless the ``sp`` logger is at INFO (``sp -v``: OMPL's
 information and warnings) or DEBUG (``-vv``: its debug messages too). nanobind prints "leaked"
@@ -66,12 +68,12 @@ from __future__ import annotations
 
 import logging
 import math
-import time
 import zlib
 from dataclasses import dataclass, field
 
 import numpy as np
 
+from sp import clock
 from sp import geometry as g
 from sp.errors import PlanningError
 from sp.query import RemovalQuery, RemovalResult, Status
@@ -552,14 +554,14 @@ class OmplPlanner:
             obj.setCostThreshold(ob.Cost(math.inf))
             ss.setOptimizationObjective(obj)
         ss.setup()
-        t = time.monotonic()
-        ptc = ob.PlannerTerminationCondition(lambda: time.monotonic() > stage_deadline)
+        t = clock.now()
+        ptc = ob.PlannerTerminationCondition(lambda: clock.now() > stage_deadline)
         status = ss.solve(ptc)
         summary = {"space": kind + (" (quick)" if coarse else ""),
                    "max_rotation_deg": round(math.degrees(angle), 3),
                    "axis": None if axis is None else [float(v) for v in axis],
                    "range": rng, "check_resolution": None if plain else res,
-                   "seconds": round(time.monotonic() - t, 3),
+                   "seconds": round(clock.now() - t, 3),
                    "ompl_status": status.asString() if hasattr(status, "asString") else str(status),
                    "pivot": [float(v) for v in par.pivot]}
         if not ss.haveExactSolutionPath():
@@ -682,7 +684,7 @@ class OmplPlanner:
         box around the two, about the world origin (so that OMPL interpolates as sp does), in R^3
         with the rotation of ``a`` when the two poses have the same rotation, else in SE(3)."""
         fine = fine_resolution(world)
-        if time.monotonic() >= deadline or not world.is_valid(part, b):
+        if clock.now() >= deadline or not world.is_valid(part, b):
             return None
         reach = par.radius + float(np.linalg.norm(par.pivot))  # farthest point from the origin
         lo = np.minimum(a[:3], b[:3]) - 2 * par.radius
@@ -718,7 +720,7 @@ class OmplPlanner:
         pl = og.RRTConnect(si)
         pl.setRange(float(rng) if rng else max(fine, world.segment_length(part, a, b) / 4))
         ss.setPlanner(pl)
-        ss.solve(ob.PlannerTerminationCondition(lambda: time.monotonic() > limit))
+        ss.solve(ob.PlannerTerminationCondition(lambda: clock.now() > limit))
         if not ss.haveExactSolutionPath():
             return None
         op = ss.getSolutionPath()

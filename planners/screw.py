@@ -50,11 +50,11 @@ OMPL (100).
 from __future__ import annotations
 
 import math
-import time
 from dataclasses import dataclass
 
 import numpy as np
 
+from sp import clock
 from sp import geometry as g
 from sp.errors import PlanningError
 from sp.query import RemovalQuery, RemovalResult, Status
@@ -493,7 +493,7 @@ class ScrewPlanner:
         for sign in (1.0, -1.0):
             for h in leads:
                 for sense in (1, -1):
-                    if time.monotonic() > deadline:
+                    if clock.now() > deadline:
                         state["timed_out"] = True
                         return None
                     s = base.with_lead(sign * h)
@@ -515,7 +515,7 @@ class ScrewPlanner:
 
         def score(x):
             if x not in memo:
-                if time.monotonic() > deadline:
+                if clock.now() > deadline:
                     state["timed_out"] = True
                     raise TimeoutError
                 sc = base.with_lead(sign * math.exp(x), base.source + " (refined)")
@@ -566,7 +566,7 @@ class ScrewPlanner:
         path, k = self._cache.pop(key, ([g.IDENTITY.copy()], 0))
         prev = path[-1]
         while k * step < max_angle:
-            if time.monotonic() > deadline:
+            if clock.now() > deadline:
                 state["timed_out"] = True
                 if k > 0:
                     self._cache[key] = (path, k)

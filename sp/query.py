@@ -15,12 +15,12 @@ besides this protocol (a time budget, the refusals, motion validation of a path,
 from __future__ import annotations
 
 import enum
-import time
 from dataclasses import dataclass, field
 from typing import Protocol, runtime_checkable
 
 import numpy as np
 
+from . import clock
 from .errors import PlanningError
 
 __all__ = ["Status", "RemovalQuery", "RemovalResult", "RemovalPlanner", "load_planners",
@@ -69,12 +69,12 @@ class RemovalQuery:
     """Seconds this query may take."""
     seed: int = 0
     deadline: float | None = None
-    """Absolute ``time.monotonic()`` after which the planner must stop."""
+    """Absolute ``clock.now()`` after which the planner must stop."""
 
     def time_left(self) -> float:
         t = self.time_limit
         if self.deadline is not None:
-            t = min(t, self.deadline - time.monotonic())
+            t = min(t, self.deadline - clock.now())
         return max(0.0, t)
 
 

@@ -65,6 +65,9 @@ class Counters:
     """Motion checks and sweeps."""
     pairs: int = 0
     """Narrow-phase (FCL) pair tests."""
+    pair_vertices: int = 0
+    """The two collision meshes' vertex counts, summed over the pair tests (their size: what a test
+    near contact costs grows with it; :mod:`sp.clock`'s work clock reads it)."""
 
 
 @dataclass(frozen=True)
@@ -201,6 +204,7 @@ class World:
             self._radius[i] = float(np.max(np.linalg.norm(v - c, axis=1))) + self._box_pad
         self._lo = np.array(lo)
         self._hi = np.array(hi)
+        self._nv = [int(len(v)) for v in self._vert]
         self._nlo = self._lo - self._box_pad
         self._nhi = self._hi + self._box_pad
         self._start_hits: dict[int, frozenset[int]] = {}
@@ -491,8 +495,10 @@ class World:
         out = []
         req = self._req
         pairs = self._pair
+        nv = self._nv
         for j in candidates:
             self.counters.pairs += 1
+            self.counters.pair_vertices += nv[i] + nv[j]
             if (i, j) in pairs:
                 mv, st = pairs[(i, j)]
                 mv.setTransform(tf)
@@ -658,6 +664,7 @@ class World:
                 mvj.setTransform(fcl.Transform(q, d * t))
                 checks += 1
                 self.counters.pairs += 1
+                self.counters.pair_vertices += self._nv[i] + self._nv[j]
                 if fcl.collide(mvj, stj, self._req, fcl.CollisionResult()):
                     blockers[self.names[j]] = t
                     free = min(free, t)

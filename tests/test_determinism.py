@@ -1,16 +1,17 @@
 """Determinism (issue 8): the same scene, options and ``--seed`` give the same plan, byte for byte.
 
-``sp plan --reproducible`` writes the measurements of ``stats`` as 0 (the times, and the
-collision-check counters, which depend on how far a time-limited planner stage got), with
-``"reproducible": true``, so that two runs give the same file. Each case runs ``sp plan --seed 3
---time-limit 30`` three times, in separate processes with different ``PYTHONHASHSEED`` (hash order
-must never leak into a plan): twice with ``--reproducible`` (the files must be equal byte for byte)
-and once without (the file must differ from those only in the measured fields:
-``stats.seconds``, ``stats.per_part.<part>.seconds``, the counters and the ``stats.reproducible``
-flag itself). The rotation key's R^3 stage cannot solve it and ends on its share of the time: the
-path found afterwards must still be the same. The limit is far above what the cases need, also on
-a loaded machine (with 6 s, a run under a full test suite once missed its share and found another
-path).
+``sp plan --reproducible`` plans on the work clock (:mod:`sp.clock`): every budget, down to a
+sampling planner's share of a stage, is spent in collision work rather than in seconds, so the plan
+does not depend on the machine's speed or load. It writes the measured times as 0, with
+``"reproducible": true``. Each case runs ``sp plan --seed 3 --time-limit 30`` three times, in
+separate processes with different ``PYTHONHASHSEED`` (hash order must never leak into a plan), all
+three at once (a loaded machine): twice with ``--reproducible`` (the files must be equal byte for
+byte) and once without (on the wall clock; where nothing ends on a time share, that file must differ
+from those only in the measured fields: the times, the counters and the ``stats.reproducible``
+flag). The rotation key's R^3 stage cannot solve it and ends on its share: on the wall clock that
+share depends on the load (a run in CI once found the key a round later), on the work clock it
+does not. :func:`test_a_slow_machine_plans_the_same` runs the same plan on a clock five times
+faster (a machine five times slower).
 """
 
 from __future__ import annotations
@@ -80,6 +81,9 @@ CASES = {
     "axis-path, L slot": (SCENES / "l_slot.sp", "straight,axis-path"),
     "rrtconnect, rotation key": (SCENES / "rotation_key.sp", "straight,rrtconnect"),
 }
+ON_A_TIME_SHARE = {"rrtconnect, rotation key"}
+"""Cases in which a planner stage ends on its share of the time: a plain (wall-clock) run of them
+may take other tries."""
 _RUNS: dict = {}
 
 
@@ -95,9 +99,45 @@ def test_same_inputs_same_plan_byte_for_byte(case, tmp_path_factory):
     assert a == b, sorted(differing_fields(json.loads(a), json.loads(b)))
     da, dc = json.loads(a), json.loads(c)
     assert da["stats"]["reproducible"] is True and "reproducible" not in dc["stats"]
+    assert da["complete"] and dc["complete"]
     diff = differing_fields(da, dc)
-    assert all(_timing(f) for f in diff), sorted(f for f in diff if not _timing(f))
+    if case not in ON_A_TIME_SHARE:
+        assert all(_timing(f) for f in diff), sorted(f for f in diff if not _timing(f))
     assert "stats.seconds" in diff   # the plain run did measure its time
+
+
+class _FastClock:
+    """``time`` with a monotonic clock that runs ``factor`` times fast (a slower machine)."""
+
+    def __init__(self, factor: float):
+        import time
+        self._time, self._factor, self._t0 = time, factor, time.monotonic()
+
+    def monotonic(self) -> float:
+        return self._t0 + self._factor * (self._time.monotonic() - self._t0)
+
+    def __getattr__(self, name):
+        return getattr(self._time, name)
+
+
+def test_a_slow_machine_plans_the_same(monkeypatch):
+    """A reproducible plan is the same on a machine five times slower (the planning clock's wall
+    clock runs five times fast), counters included; a plain plan is not (its stage shares end after
+    less work, and the search goes on differently): the work clock is what makes the difference."""
+    import sp.clock
+    scene = SCENES / "rotation_key.sp"
+    asm = sp.load(scene)
+    kw = dict(planners=("straight", "rrtconnect"), seed=3, query_time_limit=30, scene=str(scene))
+    fast = plan(asm, reproducible=True, **kw)
+    wall = plan(asm, **kw)
+    monkeypatch.setattr(sp.clock, "time", _FastClock(5.0))
+    slow = plan(asm, reproducible=True, **kw)
+    slow_wall = plan(asm, **kw)
+    assert fast.complete and fast.stats["reproducible"] is True
+    assert fast.dumps() == slow.dumps()
+    # on the wall clock the R^3 stage's share ends after less work and the key is found in
+    # another round: the slow machine's plain plan took other tries
+    assert slow_wall.stats["collision_checks"] != wall.stats["collision_checks"]
 
 
 @pytest.mark.parametrize("chain", ["straight,axis-path", "straight,rrtconnect"])

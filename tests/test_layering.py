@@ -23,7 +23,7 @@ ROOT = Path(__file__).resolve().parents[1]
 
 #: Layers, low to high: a module may import from its own layer and those below it.
 LAYERS: list[tuple[str, ...]] = [
-    ("sp.errors", "sp.io", "sp.model"),                       # 0 base
+    ("sp.errors", "sp.io", "sp.model", "sp.clock"),           # 0 base
     ("sp.geometry",),                                         # 1 geometry
     ("sp.mesh",),                                             # 2 meshing
     ("sp.formats",),                                          # 3 formats

@@ -129,7 +129,8 @@ def _parser() -> argparse.ArgumentParser:
     q.add_argument("--json", action="store_true", help="print the plan JSON to stdout")
     q.add_argument("--units", help="the scene's length unit (mm, cm, m, inch) when it has none")
     q.add_argument("--reproducible", action="store_true",
-                   help="leave measured times and counters out of the plan (the same inputs give the same file)")
+                   help="budget in collision work, not seconds, and write no measured times: the same inputs give "
+                        "the same file on any machine and at any load")
     robot_arguments(q)
 
     q = check_ = add("check", "re-validate a plan independently (exit 0 when every step holds)")

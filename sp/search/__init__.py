@@ -24,8 +24,10 @@ from __future__ import annotations
 
 import logging
 import time
+from contextlib import ExitStack
 from dataclasses import replace
 
+from .. import clock
 from ..errors import PlanInterrupted, PlanningError
 from ..model import Assembly
 from ..plan import Action, Operation, Plan, Reason, Unresolved
@@ -85,49 +87,73 @@ def plan(assembly: Assembly, options: PlanOptions | None = None, *, progress=Non
     if not planners:
         raise PlanningError("no planner in the chain")
     planners.sort(key=lambda p: p.cost)
-    from ..world import World
+    searches: list = []  # the searches made so far (the work clock reads the last one's counters)
+    with ExitStack() as stack:
+        work = None
+        if opts.reproducible:
+            # budgets in collision work, not seconds: the same plan at any machine speed or load
+            limit = opts.time_limit if opts.time_limit is not None else \
+                opts.query_time_limit * max(1, len(assembly.names))
+            work = stack.enter_context(clock.work_clock(lambda: _work_done(searches), clock.wall_cap(limit)))
+            started = clock.now()
+        from ..world import World
 
-    def world_at(tolerance):
+        def world_at(tolerance):
+            try:
+                w = World(assembly, tolerance=tolerance, broadphase=opts.broadphase)
+            except ValueError as e:
+                raise PlanningError(str(e)) from None
+            gross = w.gross_overlap_message()
+            if gross:
+                where = f"{opts.scene}: " if opts.scene else ""
+                raise PlanningError(where + gross)
+            return w
+
+        world = world_at(opts.tolerance)
+        # meshes carry no exact geometry: with no tolerance given, a part not found at the default is
+        # tried again at coarser ones (MESH_TOLERANCE_STEPS), each with its share of the part budget
+        ladder = [world.tolerance]
+        if opts.tolerance is None and opts.operation != Operation.REPAIR and any(p.mesh is not None for p in assembly.parts):
+            ladder = [world.tolerance * f for f in MESH_TOLERANCE_STEPS]
+        from dataclasses import replace as _replace
+        rung_opts = _replace(opts, query_time_limit=opts.query_time_limit / len(ladder)) if len(ladder) > 1 else opts
+        s = Search(assembly, rung_opts, planners, world, progress, started=started)
+        searches.append(s)
+        s.last_rung = len(ladder) == 1
         try:
-            w = World(assembly, tolerance=tolerance, broadphase=opts.broadphase)
-        except ValueError as e:
-            raise PlanningError(str(e)) from None
-        gross = w.gross_overlap_message()
-        if gross:
-            where = f"{opts.scene}: " if opts.scene else ""
-            raise PlanningError(where + gross)
-        return w
-
-    world = world_at(opts.tolerance)
-    # meshes carry no exact geometry: with no tolerance given, a part not found at the default is
-    # tried again at coarser ones (MESH_TOLERANCE_STEPS), each with its share of the part budget
-    ladder = [world.tolerance]
-    if opts.tolerance is None and opts.operation != Operation.REPAIR and any(p.mesh is not None for p in assembly.parts):
-        ladder = [world.tolerance * f for f in MESH_TOLERANCE_STEPS]
-    from dataclasses import replace as _replace
-    rung_opts = _replace(opts, query_time_limit=opts.query_time_limit / len(ladder)) if len(ladder) > 1 else opts
-    s = Search(assembly, rung_opts, planners, world, progress, started=started)
-    s.last_rung = len(ladder) == 1
-    try:
-        result = s.run(targets)
-        for k, tol in enumerate(ladder[1:], 2):
-            if result.complete or s.timed_out or s.time_up() or \
-                    not any(u.reason is Reason.NOT_FOUND for u in result.unresolved):
-                break
-            log.warning("%s: %d part%s not found at tolerance %.3g; trying again at %.3g (the plan is "
-                        "valid at the tolerance it states)", opts.scene or "the scene", len(result.unresolved),
-                        "s" if len(result.unresolved) != 1 else "", s.world.tolerance, tol)
-            s = Search(assembly, rung_opts, planners, world_at(tol), progress, carry=s)
-            s.last_rung = k == len(ladder)
             result = s.run(targets)
-    except KeyboardInterrupt:
-        partial = s.partial()
+            for k, tol in enumerate(ladder[1:], 2):
+                if result.complete or s.timed_out or s.time_up() or \
+                        not any(u.reason is Reason.NOT_FOUND for u in result.unresolved):
+                    break
+                log.warning("%s: %d part%s not found at tolerance %.3g; trying again at %.3g (the plan is "
+                            "valid at the tolerance it states)", opts.scene or "the scene", len(result.unresolved),
+                            "s" if len(result.unresolved) != 1 else "", s.world.tolerance, tol)
+                s = Search(assembly, rung_opts, planners, world_at(tol), progress, carry=s)
+                searches.append(s)
+                s.last_rung = k == len(ladder)
+                result = s.run(targets)
+        except KeyboardInterrupt:
+            partial = s.partial()
+            if opts.check:
+                self_check(assembly, partial, s.tried)
+            raise PlanInterrupted(partial) from None
         if opts.check:
-            self_check(assembly, partial, s.tried)
-        raise PlanInterrupted(partial) from None
-    if opts.check:
-        self_check(assembly, result, s.tried)
-    return result
+            self_check(assembly, result, s.tried)
+        if work is not None and work.overran:
+            result.stats["reproducible"] = False
+            log.warning("%s: the wall clock's cap (%.0f s) ended the plan before its work budget did; this "
+                        "plan is not reproducible", opts.scene or "the scene", clock.wall_cap(limit))
+        return result
+
+
+def _work_done(searches) -> float:
+    """The collision work of the latest search's world (a later rung's world continues its carry's
+    counters), in the work clock's seconds."""
+    if not searches:
+        return 0.0
+    c = searches[-1].world.counters
+    return clock.work_seconds(c.checks, c.pairs, c.pair_vertices)
 
 
 def self_check(assembly, result: Plan, tried: dict | None = None) -> None:

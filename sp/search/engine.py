@@ -7,10 +7,10 @@ from __future__ import annotations
 
 import logging
 import math
-import time
 
 import numpy as np
 
+from .. import clock
 from .. import geometry as g
 from .. import heuristics as h
 from ..model import Assembly
@@ -39,9 +39,9 @@ class Search(Outcomes, Repair):
         self.straight = next((p for p in planners if p.name == "straight"), None)
         self.costly = [p for p in planners if p.name != "straight"]
         self.names = asm.names
-        # the plan's clock: from ``started`` (the ``time.monotonic()`` when :func:`sp.search.plan`
+        # the plan's clock: from ``started`` (the ``clock.now()`` when :func:`sp.search.plan`
         # began, before the collision world was built), or now; a later rung keeps its carry's
-        self.t0 = carry.t0 if carry is not None else (time.monotonic() if started is None else started)
+        self.t0 = carry.t0 if carry is not None else (clock.now() if started is None else started)
         self.deadline = None if opts.time_limit is None else self.t0 + opts.time_limit
         self.exp = h.Experience(enabled=opts.use_experience)
         self.axes = {p.name: h.principal_axes(p) for p in asm.parts}
@@ -127,10 +127,10 @@ class Search(Outcomes, Repair):
         return vi
 
     def time_up(self) -> bool:
-        return self.deadline is not None and time.monotonic() > self.deadline
+        return self.deadline is not None and clock.now() > self.deadline
 
     def plan_left(self) -> float | None:
-        return None if self.deadline is None else max(0.0, self.deadline - time.monotonic())
+        return None if self.deadline is None else max(0.0, self.deadline - clock.now())
 
     def query_left(self, part) -> float:
         """Seconds left of ``part``'s query budget (all planners together, since a part last left)."""
@@ -226,7 +226,7 @@ class Search(Outcomes, Repair):
         """``planner.plan(query)``; a planner that fails with an error (a bug: planners answer,
         they do not raise) costs that try, not the plan: the error is logged and the try counts as
         blocked, with the error in its ``tried`` label."""
-        t0 = time.perf_counter()
+        t0 = clock.now()
         try:
             return planner.plan(query)
         except (MemoryError, RecursionError, ArithmeticError, ValueError, TypeError, IndexError,
@@ -234,7 +234,7 @@ class Search(Outcomes, Repair):
             log.warning("planner %s failed on %s: %s: %s (the try counts as blocked; please report it)",
                         planner.name, query.part, type(e).__name__, e)
             log.debug("planner failure", exc_info=True)
-            return RemovalResult(Status.BLOCKED, planner.name, seconds=time.perf_counter() - t0,
+            return RemovalResult(Status.BLOCKED, planner.name, seconds=clock.now() - t0,
                                  tried=(f"{planner.name} (failed: {type(e).__name__})",))
 
     def alternatives(self, part, r: RemovalResult, approach) -> tuple[tuple[str, np.ndarray], ...]:
@@ -593,7 +593,7 @@ class Search(Outcomes, Repair):
     def _finish(self, op, steps, unresolved, complete, targets) -> Plan:
         w = self.world
         stats = {
-            "seconds": round(time.monotonic() - self.t0, 6),
+            "seconds": round(clock.now() - self.t0, 6),
             "collision_checks": int(w.counters.checks),
             "pair_tests": int(w.counters.pairs),
             "motion_checks": int(w.counters.motions),
@@ -611,11 +611,9 @@ class Search(Outcomes, Repair):
             stats["reach"] = dict(self.opts.robot.stats)
         if self.opts.reproducible:
             stats["seconds"] = 0.0
+            # the budgets ran on the work clock (sp.clock): the counters are the same in every run,
+            # only the seconds are measurements
             stats["reproducible"] = True
-            # how much a sampling planner checked before its time (share) ran out depends on the
-            # machine's speed and load, so the work counters are measurements too
-            for key in ("collision_checks", "pair_tests", "motion_checks"):
-                stats[key] = 0
             if "reach" in stats:
                 stats["reach"]["seconds"] = 0.0
         plan = Plan(op if op != Operation.ASSEMBLY else Operation.DISASSEMBLY, tuple(steps), w.tolerance,

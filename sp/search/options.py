@@ -75,7 +75,10 @@ class PlanOptions:
     """Re-validate the plan with :func:`sp.check.check` before returning it; a plan that fails is an
     error (the CLI turns this on)."""
     reproducible: bool = False
-    """Leave measurements out of ``stats`` (times written as 0.0 and the collision-check counters
-    as 0, with ``"reproducible": true``) so that the same scene, options and seed give the same plan
-    file byte for byte. The counters are measurements where a sampling planner's stage ends on its
-    share of the time: how much it checked by then depends on the machine."""
+    """Plan on the work clock (:mod:`sp.clock`): every budget (the plan's and each query's time
+    limit, the sampling planners' stage shares and rounds) is spent in collision work at a fixed
+    nominal cost per check instead of in seconds, so that the same scene, options and seed give the
+    same plan file byte for byte on any machine and at any load. The measured times are written as
+    0.0, with ``"reproducible": true``; the counters are kept (they are the same in every run). The
+    wall clock still bounds the run (:func:`sp.clock.wall_cap`); a plan that it ends is written with
+    ``"reproducible": false``."""

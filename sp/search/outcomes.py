@@ -25,7 +25,7 @@ class Outcomes:
         tried = tuple(dict.fromkeys(t for p in parts for t in self.tried[p]))
         planners = tuple(dict.fromkeys(n for p in parts for n in self.work[p]["planners"]))
         seconds = 0.0 if self.opts.reproducible else sum(self.work[p]["seconds"] for p in parts)
-        checks = 0 if self.opts.reproducible else sum(self.work[p]["checks"] for p in parts)
+        checks = sum(self.work[p]["checks"] for p in parts)
         return Unresolved(parts, reason, tuple(blocked_by), tried, planners, round(seconds, 6), checks,
                           tuple(cycle))
 
