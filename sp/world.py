@@ -53,6 +53,16 @@ def default_tolerance(bounds: g.Box) -> float:
     return 1e-4 * max(bounds.diagonal, 1e-300)
 
 
+def _unit_quat(q) -> tuple[float, float, float, float]:
+    """``q`` (four floats, ``[w, x, y, z]``) scaled to length 1; ValueError for a zero or
+    non-finite one (as :func:`sp.geometry.unit`)."""
+    w, x, y, z = q
+    n = math.sqrt(w * w + x * x + y * y + z * z)
+    if not n > 0 or not math.isfinite(n):
+        raise ValueError("zero or non-finite vector has no direction")
+    return w / n, x / n, y / n, z / n
+
+
 @dataclass
 class Counters:
     """What the world has done (mutable, reset with :meth:`World.reset_counters`)."""
@@ -205,6 +215,11 @@ class World:
         self._lo = np.array(lo)
         self._hi = np.array(hi)
         self._nv = [int(len(v)) for v in self._vert]
+        # each part's box as centre and half sizes (plain floats, for _box_at)
+        self._box_ch = [tuple(float(c) for c in np.r_[0.5 * (a + b), 0.5 * (b - a)])
+                        for a, b in zip(self._lo, self._hi)]
+        self._box_eps = 1e-12 * (self.bounds.diagonal + float(np.max(np.abs(self._lo), initial=0.0))
+                                 + float(np.max(np.abs(self._hi), initial=0.0)))
         self._nlo = self._lo - self._box_pad
         self._nhi = self._hi + self._box_pad
         self._start_hits: dict[int, frozenset[int]] = {}
@@ -465,18 +480,36 @@ class World:
     # ------------------------------------------------------------------ validity
 
     def _candidates(self, lo, hi, skip: int) -> np.ndarray:
-        mask = self.present_mask.copy()
-        mask[skip] = False
         if self.broadphase:
-            mask &= np.all(self._lo <= hi, axis=1) & np.all(self._hi >= lo, axis=1)
-        return np.nonzero(mask)[0]
+            mask = self.present_mask & (self._lo <= hi).all(axis=1) & (self._hi >= lo).all(axis=1)
+        else:
+            mask = self.present_mask.copy()
+        mask[skip] = False
+        return mask.nonzero()[0]
 
     def _moving_box(self, i: int, pose) -> tuple[np.ndarray, np.ndarray]:
-        lo, hi = self._lo[i], self._hi[i]
-        corners = np.array([[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1])
-                            for z in (lo[2], hi[2])])
-        c = g.transform_points(pose, corners)
-        return c.min(axis=0), c.max(axis=0)
+        """The axis-aligned box of part ``i``'s box turned and moved by ``pose``."""
+        p = pose.tolist() if isinstance(pose, np.ndarray) else [float(v) for v in pose]
+        return self._box_at(i, p, _unit_quat(p[3:7]))
+
+    def _box_at(self, i: int, p, q) -> tuple[np.ndarray, np.ndarray]:
+        """:meth:`_moving_box` for the pose ``p`` (a list) with unit quaternion ``q``: centre
+        ``R c + t`` and half sizes ``|R| h``, which is the box of the turned corners, without
+        turning them (the hot path of every check: plain floats, no arrays until the result),
+        grown by a rounding margin."""
+        w, x, y, z = q
+        r00, r01, r02 = 1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)
+        r10, r11, r12 = 2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)
+        r20, r21, r22 = 2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)
+        cx, cy, cz, hx, hy, hz = self._box_ch[i]
+        e = self._box_eps
+        mx = r00 * cx + r01 * cy + r02 * cz + p[0]
+        my = r10 * cx + r11 * cy + r12 * cz + p[1]
+        mz = r20 * cx + r21 * cy + r22 * cz + p[2]
+        ex = abs(r00) * hx + abs(r01) * hy + abs(r02) * hz + e
+        ey = abs(r10) * hx + abs(r11) * hy + abs(r12) * hz + e
+        ez = abs(r20) * hx + abs(r21) * hy + abs(r22) * hz + e
+        return np.array((mx - ex, my - ey, mz - ez)), np.array((mx + ex, my + ey, mz + ez))
 
     def _place(self, i: int, pose) -> None:
         p = np.asarray(pose, dtype=np.float64)
@@ -484,13 +517,14 @@ class World:
 
     def _hits(self, i: int, pose, candidates=None, first_only: bool = False) -> list[int]:
         fcl = self._fcl
+        p = pose.tolist() if isinstance(pose, np.ndarray) else [float(v) for v in pose]
+        q = _unit_quat(p[3:7])
         if candidates is None:
-            lo, hi = self._moving_box(i, pose)
+            lo, hi = self._box_at(i, p, q)
             candidates = self._candidates(lo, hi, i)
         if len(candidates) == 0:
             return []
-        p = np.asarray(pose, dtype=np.float64)
-        tf = fcl.Transform(g.unit(p[3:7]), p[:3])
+        tf = fcl.Transform(q, p[:3])
         self._moving[i].setTransform(tf)
         out = []
         req = self._req

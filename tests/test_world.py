@@ -192,6 +192,30 @@ def test_counters():
     assert w.counters.checks == before + sw.checks
 
 
+def test_moving_box_is_the_box_of_the_turned_corners():
+    """The broadphase's box of a moved part (computed from the box's centre and half sizes, not by
+    turning its corners) is the box of its turned corners, grown by no more than a rounding margin,
+    and holds every vertex of the moved mesh: a box too small would hide a collision. Also for
+    quaternions not of length 1 (they are normalised, as everywhere)."""
+    w = World(row_of_walls())
+    i = w.index["mover"]
+    rng = np.random.default_rng(7)
+    lo0, hi0 = w._lo[i], w._hi[i]
+    corners = np.array([[x, y, z] for x in (lo0[0], hi0[0]) for y in (lo0[1], hi0[1]) for z in (lo0[2], hi0[2])])
+    for _ in range(200):
+        q = rng.normal(size=4) * rng.uniform(0.2, 3.0)
+        pose = np.r_[rng.normal(size=3) * 5.0, q]
+        lo, hi = w._moving_box(i, pose)
+        c = g.transform_points(pose, corners)
+        v = g.transform_points(pose, w._vert[i])
+        assert np.all(v.min(axis=0) >= lo) and np.all(v.max(axis=0) <= hi)
+        assert np.allclose(lo, c.min(axis=0), atol=1e-9) and np.allclose(hi, c.max(axis=0), atol=1e-9)
+    with pytest.raises(ValueError):
+        w._moving_box(i, [0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0])
+    # and what it is for: a part turned into a wall is seen (the box is not left where it was)
+    assert w.collisions("mover", np.r_[2.5, 0.0, 0.0, g.quat_from_axis_angle((0, 0, 1), 0.7)]) == frozenset({"w1"})
+
+
 def test_check_motion_tests_the_end_pose_first():
     """An obstacle only at the end pose: one check, the end, and nothing else."""
     asm = _asm(mover=box((0, 0, 0), (1, 1, 1)), wall=box((10.4, 0, 0), (10.6, 1, 1)))

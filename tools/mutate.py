@@ -59,8 +59,8 @@ MUTANTS = (
            "    x, y, z, w = unit(q)\n    return np.array([",
            ("tests/test_geometry.py",)),
     Mutant("fcl-quaternion-order", "the collision world hands FCL the quaternion as (x, y, z, w)",
-           "sp/world.py", "tf = fcl.Transform(g.unit(p[3:7]), p[:3])",
-           "tf = fcl.Transform(g.unit(p[[4, 5, 6, 3]]), p[:3])",
+           "sp/world.py", "        tf = fcl.Transform(q, p[:3])\n",
+           "        tf = fcl.Transform((q[1], q[2], q[3], q[0]), p[:3])\n",
            ("tests/test_world.py", "tests/test_plan.py")),
     Mutant("turn-skips-its-middle", "interpolation jumps from the first rotation to the last at "
            "the middle of a turn instead of following the arc",

@@ -33,9 +33,9 @@ from ..model import Assembly
 from ..plan import Action, Operation, Plan, Reason, Unresolved
 from ..query import load_planners
 from .engine import Search
-from .options import MESH_TOLERANCE_STEPS, Event, PlanOptions
+from .options import MESH_TOLERANCE_SHARES, MESH_TOLERANCE_STEPS, Event, PlanOptions
 
-__all__ = ["plan", "PlanOptions", "Event", "MESH_TOLERANCE_STEPS", "Search"]
+__all__ = ["plan", "PlanOptions", "Event", "MESH_TOLERANCE_STEPS", "MESH_TOLERANCE_SHARES", "Search"]
 
 log = logging.getLogger("sp")
 
@@ -112,12 +112,17 @@ def plan(assembly: Assembly, options: PlanOptions | None = None, *, progress=Non
         world = world_at(opts.tolerance)
         # meshes carry no exact geometry: with no tolerance given, a part not found at the default is
         # tried again at coarser ones (MESH_TOLERANCE_STEPS), each with its share of the part budget
+        # (MESH_TOLERANCE_SHARES)
         ladder = [world.tolerance]
         if opts.tolerance is None and opts.operation != Operation.REPAIR and any(p.mesh is not None for p in assembly.parts):
             ladder = [world.tolerance * f for f in MESH_TOLERANCE_STEPS]
-        from dataclasses import replace as _replace
-        rung_opts = _replace(opts, query_time_limit=opts.query_time_limit / len(ladder)) if len(ladder) > 1 else opts
-        s = Search(assembly, rung_opts, planners, world, progress, started=started)
+        shares = MESH_TOLERANCE_SHARES if len(ladder) > 1 else (1.0,)
+
+        def rung_opts(k: int) -> PlanOptions:
+            return opts if len(ladder) == 1 else \
+                replace(opts, query_time_limit=opts.query_time_limit * shares[k] / sum(shares))
+
+        s = Search(assembly, rung_opts(0), planners, world, progress, started=started)
         searches.append(s)
         s.last_rung = len(ladder) == 1
         try:
@@ -129,7 +134,7 @@ def plan(assembly: Assembly, options: PlanOptions | None = None, *, progress=Non
                 log.warning("%s: %d part%s not found at tolerance %.3g; trying again at %.3g (the plan is "
                             "valid at the tolerance it states)", opts.scene or "the scene", len(result.unresolved),
                             "s" if len(result.unresolved) != 1 else "", s.world.tolerance, tol)
-                s = Search(assembly, rung_opts, planners, world_at(tol), progress, carry=s)
+                s = Search(assembly, rung_opts(k - 1), planners, world_at(tol), progress, carry=s)
                 searches.append(s)
                 s.last_rung = k == len(ladder)
                 result = s.run(targets)

@@ -9,7 +9,7 @@ import numpy as np
 from ..plan import Operation
 from ..query import DEFAULT_CHAIN, DEFAULT_PLAN_TIME_LIMIT, DEFAULT_QUERY_TIME_LIMIT
 
-__all__ = ["PlanOptions", "Event", "MESH_TOLERANCE_STEPS"]
+__all__ = ["PlanOptions", "Event", "MESH_TOLERANCE_STEPS", "MESH_TOLERANCE_SHARES"]
 
 
 #: For an assembly with mesh parts and no ``tolerance`` given: the contact tolerances tried in
@@ -18,8 +18,15 @@ __all__ = ["PlanOptions", "Event", "MESH_TOLERANCE_STEPS"]
 #: on a rod, a pin in its bore) often pass only with some slack. The largest, 3.2e-3 of the
 #: diagonal, stays well below ``sp check``'s cap of 1/100. The plan states the tolerance it is
 #: valid at; the steps found at a finer one are valid there too (coarser erosion only shrinks the
-#: parts). Each step gets an equal share of the part budget.
+#: parts). Each step gets its share of the part budget (:data:`MESH_TOLERANCE_SHARES`).
 MESH_TOLERANCE_STEPS = (1.0, 8.0, 32.0)
+#: The shares of a part's query budget that the steps of :data:`MESH_TOLERANCE_STEPS` get: a sixth
+#: each for the finer ones, two thirds for the coarsest. At a fine tolerance a part either leaves
+#: soon (measured on the ATA set, seed 0: at most about 12 s, by the deterministic planners) or is
+#: held by its facets' contacts, and the sampling planner's long runs are better spent where the
+#: slack is (ATA's abc_light and key_light_1 left by OMPL after 72-75 s at the coarsest, and not in
+#: the 40 s that an equal share gave).
+MESH_TOLERANCE_SHARES = (1.0, 1.0, 4.0)
 
 
 @dataclass(frozen=True)
