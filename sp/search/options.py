@@ -20,13 +20,14 @@ __all__ = ["PlanOptions", "Event", "MESH_TOLERANCE_STEPS", "MESH_TOLERANCE_SHARE
 #: valid at; the steps found at a finer one are valid there too (coarser erosion only shrinks the
 #: parts). Each step gets its share of the part budget (:data:`MESH_TOLERANCE_SHARES`).
 MESH_TOLERANCE_STEPS = (1.0, 8.0, 32.0)
-#: The shares of a part's query budget that the steps of :data:`MESH_TOLERANCE_STEPS` get: a sixth
-#: each for the finer ones, two thirds for the coarsest. At a fine tolerance a part either leaves
-#: soon (measured on the ATA set, seed 0: at most about 12 s, by the deterministic planners) or is
-#: held by its facets' contacts, and the sampling planner's long runs are better spent where the
-#: slack is (ATA's abc_light and key_light_1 left by OMPL after 72-75 s at the coarsest, and not in
-#: the 40 s that an equal share gave).
-MESH_TOLERANCE_SHARES = (1.0, 1.0, 4.0)
+#: The shares of a part's query budget that the steps of :data:`MESH_TOLERANCE_STEPS` get: a
+#: twelfth each for the finer ones, the rest for the coarsest. At a fine tolerance a part leaves soon
+#: or is held by its facets' contacts (on the ATA set, seed 0, every part that left at a finer step
+#: did so within about 6 s of it); the sampling planner's long runs are better spent where the slack
+#: is (ATA's abc_light and key_light_1 left by OMPL after 40-75 s at the coarsest, and not in the
+#: 40 s that equal shares gave it). A part that needs longer at a finer step still leaves at the
+#: coarsest, where it has more room.
+MESH_TOLERANCE_SHARES = (1.0, 1.0, 10.0)
 
 
 @dataclass(frozen=True)

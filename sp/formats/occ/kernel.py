@@ -196,7 +196,11 @@ def _compound(shapes):
 
 
 def _child(conn, fn, args, kwargs) -> None:  # pragma: no cover - runs in the forked child
+    import faulthandler
     import os
+    # a crash here is expected on a damaged file and reported by the parent: no traceback dump
+    # from a fault handler inherited from the parent (pytest's, a user's)
+    faulthandler.disable()
     try:  # OpenCASCADE's parsers print to the C++ stdout, which is sp's output (--json): drop it
         null = os.open(os.devnull, os.O_WRONLY)
         os.dup2(null, 1)
