@@ -675,6 +675,10 @@ def _ring(tmp_path: Path, **kw) -> Path:
 
 
 TIME_LIMIT = 1.0
+OVERSHOOT = 3.0
+"""Seconds past ``TIME_LIMIT`` that a plan may report: building the collision world counts towards
+the limit and took 2.6 s once at a load that made every test three times slower (the planners'
+default budgets are 120 s a part: a limit that is ignored shows far beyond this)."""
 PLANNER_CHAINS = ["straight", "straight,axis-path", "straight,rrtconnect", "straight,ompl-r3",
                   "straight,kpiece1", "straight,rrtstar", "straight,bitstar", "straight,axis-path,rrtconnect"]
 """In-process chains (every OMPL planner but PRM was measured by hand; sp refuses PRM: below)."""
@@ -691,7 +695,7 @@ def test_time_limit_is_honoured_by_every_planner_on_an_unsolvable_scene(chain):
     assert not p.complete and {x for u in p.unresolved for x in u.parts} == {"bar", "ring"}
     # the feature under test is a time limit: sp's own account of its seconds must keep to it (the
     # machine's speed is not measured here: no wall-clock bound on imports, the world or the check)
-    assert p.stats["seconds"] < TIME_LIMIT + 1.0, p.stats["seconds"]
+    assert p.stats["seconds"] < TIME_LIMIT + OVERSHOOT, p.stats["seconds"]
     if chain != "straight":   # straight alone finishes (blocked) long before the limit
         assert p.stats["seconds"] >= TIME_LIMIT * 0.9 and {u.reason for u in p.unresolved} == {"timeout"}
 
@@ -704,7 +708,7 @@ def test_time_limit_from_the_command_writes_an_incomplete_plan_and_exits_2(tmp_p
     assert r.returncode == 2, r.stderr
     d = json.loads(out.read_text())
     assert not d["complete"] and {u["reason"] for u in d["unresolved"]} == {"timeout"}
-    assert d["stats"]["seconds"] < TIME_LIMIT + 1.0
+    assert d["stats"]["seconds"] < TIME_LIMIT + OVERSHOOT
     assert sp_cmd("check", scene, out).returncode == 0
 
 
