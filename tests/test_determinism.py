@@ -59,8 +59,8 @@ def differing_fields(a: dict, b: dict) -> set[str]:
 
 def _timing(field: str) -> bool:
     parts = field.split(".")
-    return (field in ("stats.seconds", "stats.reproducible", "stats.collision_checks", "stats.pair_tests",
-                      "stats.motion_checks")
+    return (field in ("stats.seconds", "stats.reproducible", "stats.work_seconds", "stats.collision_checks",
+                      "stats.pair_tests", "stats.motion_checks")
             or (len(parts) == 4 and parts[:2] == ["stats", "per_part"] and parts[3] == "seconds")
             or (len(parts) == 3 and parts[0] == "unresolved" and parts[2] in ("seconds", "checks")))
 

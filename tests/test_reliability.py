@@ -675,10 +675,6 @@ def _ring(tmp_path: Path, **kw) -> Path:
 
 
 TIME_LIMIT = 1.0
-OVERSHOOT = 3.0
-"""Seconds past ``TIME_LIMIT`` that a plan may report: building the collision world counts towards
-the limit and took 2.6 s once at a load that made every test three times slower (the planners'
-default budgets are 120 s a part: a limit that is ignored shows far beyond this)."""
 PLANNER_CHAINS = ["straight", "straight,axis-path", "straight,rrtconnect", "straight,ompl-r3",
                   "straight,kpiece1", "straight,rrtstar", "straight,bitstar", "straight,axis-path,rrtconnect"]
 """In-process chains (every OMPL planner but PRM was measured by hand; sp refuses PRM: below)."""
@@ -695,7 +691,7 @@ def test_time_limit_is_honoured_by_every_planner_on_an_unsolvable_scene(chain):
     assert not p.complete and {x for u in p.unresolved for x in u.parts} == {"bar", "ring"}
     # the feature under test is a time limit: sp's own account of its seconds must keep to it (the
     # machine's speed is not measured here: no wall-clock bound on imports, the world or the check)
-    assert p.stats["seconds"] < TIME_LIMIT + OVERSHOOT, p.stats["seconds"]
+    assert p.stats["seconds"] < TIME_LIMIT + 1.0, p.stats["seconds"]
     if chain != "straight":   # straight alone finishes (blocked) long before the limit
         assert p.stats["seconds"] >= TIME_LIMIT * 0.9 and {u.reason for u in p.unresolved} == {"timeout"}
 
@@ -703,12 +699,16 @@ def test_time_limit_is_honoured_by_every_planner_on_an_unsolvable_scene(chain):
 def test_time_limit_from_the_command_writes_an_incomplete_plan_and_exits_2(tmp_path):
     scene = _ring(tmp_path)
     out = tmp_path / "ring.plan.json"
+    # on the work clock (--reproducible): the limit is collision work, so what is asserted is sp's
+    # keeping to it, not the machine's speed (a wall-clock run of this once took 2.6 s under a load
+    # that made every test three times slower)
     r = sp_cmd("-q", "plan", scene, "-o", out, "--planner", "straight,axis-path,rrtconnect",
-               "--plan-time-limit", TIME_LIMIT)
+               "--plan-time-limit", TIME_LIMIT, "--reproducible")
     assert r.returncode == 2, r.stderr
     d = json.loads(out.read_text())
     assert not d["complete"] and {u["reason"] for u in d["unresolved"]} == {"timeout"}
-    assert d["stats"]["seconds"] < TIME_LIMIT + OVERSHOOT
+    assert d["stats"]["reproducible"] is True
+    assert TIME_LIMIT * 0.9 <= d["stats"]["work_seconds"] < TIME_LIMIT + 1.0, d["stats"]["work_seconds"]
     assert sp_cmd("check", scene, out).returncode == 0
 
 

@@ -612,8 +612,11 @@ class Search(Outcomes, Repair):
         if self.opts.reproducible:
             stats["seconds"] = 0.0
             # the budgets ran on the work clock (sp.clock): the counters are the same in every run,
-            # only the seconds are measurements
+            # only the seconds are measurements; the work clock's own reading is not
             stats["reproducible"] = True
+            work = clock.active()
+            if work is not None and not work.overran:
+                stats["work_seconds"] = round(clock.now() - self.t0, 6)
             if "reach" in stats:
                 stats["reach"]["seconds"] = 0.0
         plan = Plan(op if op != Operation.ASSEMBLY else Operation.DISASSEMBLY, tuple(steps), w.tolerance,
