@@ -102,7 +102,7 @@ def slide(world, name: str, position, direction, limit: float, step: float, *, r
             elif not ok and open_since[k] is not None:
                 runs[k].append((open_since[k], last - step))
                 open_since[k] = None
-        if deadline is not None and i % 16 == 0 and clock.now() > deadline:
+        if deadline is not None and clock.now() > deadline:
             free = s
             break
     for k in range(len(sides)):
@@ -213,6 +213,8 @@ class AxisPathPlanner:
             for k, d in enumerate(dirs):
                 if arrived >= 0 and abs(float(np.dot(d, dirs[arrived]))) > 1 - 1e-9:
                     continue  # straight on was this slide; straight back leads where we came from
+                if clock.now() > deadline:
+                    return None, frozenset(blockers), checks, expanded, True
                 limit = exit_distance_from(world, part, pos, d)
                 last_segment = segs + 1 >= self.max_segments
                 sides = () if (last_segment or not self.openings) else \

@@ -708,7 +708,7 @@ def test_time_limit_from_the_command_writes_an_incomplete_plan_and_exits_2(tmp_p
     d = json.loads(out.read_text())
     assert not d["complete"] and {u["reason"] for u in d["unresolved"]} == {"timeout"}
     assert d["stats"]["reproducible"] is True
-    assert TIME_LIMIT * 0.9 <= d["stats"]["work_seconds"] < TIME_LIMIT + 1.0, d["stats"]["work_seconds"]
+    assert TIME_LIMIT * 0.9 <= d["stats"]["work_seconds"] < TIME_LIMIT + 0.1, d["stats"]["work_seconds"]
     assert sp_cmd("check", scene, out).returncode == 0
 
 
