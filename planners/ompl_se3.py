@@ -19,8 +19,12 @@ One removal query is one or more OMPL problems with sp's set-up:
   resolution like every other), then in R^3 (``"r3"``: translation only), in R^4 (``"axes"``:
   translation and a turn about one principal axis through the pivot, one stage per axis), in R^6
   (``"r6:<degrees>"``: translation and any rotation up to that angle, as a rotation vector) and in
-  SE(3) proper (``"se3"``), each stage a fresh, separately seeded OMPL problem with its share of the
-  time (or, with ``slice``, in turns of growing length);
+  SE(3) proper (``"se3"``), each stage a separately seeded OMPL problem with its share of the
+  time (or, with ``slice``, in turns of growing length); a stage asked again for the same problem
+  (the search's next round of deepening gives a part that was not found twice the time) **resumes**:
+  its planner goes on growing the trees it had (``resume``), so that a part's runs add up to one
+  long run instead of starting over (a fresh run with the same seed would repeat the samples of
+  the last one before it could go further);
 - **bounds**: the boundary box widened by the part's size (so that it can get out) plus a margin;
 - the **world** is the state validity checker (:meth:`sp.world.World.is_valid`), checked along
   motions at the world's resolution;
@@ -46,10 +50,11 @@ still re-validated.
 Determinism. OMPL draws every generator's seed from one process-wide seed generator.
 ``ompl.util.RNG.setSeed`` re-seeds it; called once random numbers have been drawn it logs an error
 ("will not lead to deterministic sampling"), which holds for the generators that exist already, not
-for those made afterwards. Each query makes every OMPL object it uses (spaces, planners,
+for those made afterwards. Each new problem makes every OMPL object it uses (spaces, planners,
 simplifiers, samplers) *after* re-seeding with a seed derived from ``--seed``, the part's name and
-the stage and its round (the error is silenced). A query's result then depends only on that seed,
-its inputs and the planner's termination (and on which run finds it: a run that finds a path well
+the stage and its round (the error is silenced); a resumed problem goes on with the generators it
+has. A query's result then depends only on that seed, its inputs, the runs its problems were
+given before and the planner's termination (and on which run finds it: a run that finds a path well
 within its time finds the same one again): planners that stop at their first solution (RRTConnect, RRT, KPIECE, and
 the optimising planners, given a cost threshold that any path meets unless ``optimize`` is set) give
 the same path in a fresh process and in one that has planned before. Runs that end on the time
@@ -60,8 +65,10 @@ and PRMstar are refused (see ``_THREADED``).
 Log noise. OMPL's own log is silenced unless the ``sp`` logger is at INFO (``sp -v``: OMPL's
 information and warnings) or DEBUG (``-vv``: its debug messages too). nanobind prints "leaked"
 warnings at interpreter exit for OMPL objects still alive then; every OMPL object here is local to
-one query and freed when it returns (the validity checker refers only to the world, so no cycle
-holds one), so library use prints none; the CLI exits with ``os._exit`` anyway.
+one query and freed when it returns, or kept by its planner for resuming until the world or its
+present parts change (the validity checker refers only to the world and a record of blockers, so
+no cycle holds one); library use prints none, also with a planner and its kept problems alive to
+the end; the CLI exits with ``os._exit`` anyway.
 """
 
 from __future__ import annotations
@@ -78,8 +85,9 @@ from sp import geometry as g
 from sp.errors import PlanningError
 from sp.query import RemovalQuery, RemovalResult, Status
 
-from .kit import (Budget, axis_lines, bearings, begin, check_path, exit_direction, fine_resolution,
-    query_directions, radius_about, shortcut, split_motion)
+from .kit import (Budget, axis_lines, begin, check_path, exit_direction, fine_resolution, query_directions,
+    shortcut, split_motion)
+from .ompl_space import Parametrisation, Space, held_box, pivot_of
 
 __all__ = ["OmplPlanner", "PLANNERS", "planner_class", "pivot_of", "held_box", "Parametrisation",
            "query_seed"]
@@ -136,174 +144,6 @@ def _reseed(ou, seed: int) -> None:
     ou.setLogLevel(ou.LOG_NONE)
     ou.RNG.setSeed(int(seed))
     _log_level(ou)
-
-
-# ------------------------------------------------------------------------------------ geometry
-
-
-def held_box(world, name: str) -> g.Box | None:
-    """Where the part is held: the union of the overlaps of its box with the boxes of the present
-    parts it touches (:func:`planners.kit.bearings`), or None where it touches none."""
-    lo, hi = None, None
-    for _, bear in bearings(world, name):
-        lo = bear.lo if lo is None else np.minimum(lo, bear.lo)
-        hi = bear.hi if hi is None else np.maximum(hi, bear.hi)
-    return None if lo is None else g.Box(lo, hi)
-
-
-def pivot_of(world, name: str) -> np.ndarray:
-    """Where the part is held: the centre of :func:`held_box` (the centre of its own box where it
-    touches none)."""
-    held = held_box(world, name)
-    return world.part_box(name).center if held is None else 0.5 * (held.lo + held.hi)
-
-
-def _qrot(q, v) -> tuple[float, float, float]:
-    """``R(q) v`` with plain floats (faster than numpy for one vector)."""
-    w, x, y, z = q
-    vx, vy, vz = v
-    tx = 2.0 * (y * vz - z * vy)
-    ty = 2.0 * (z * vx - x * vz)
-    tz = 2.0 * (x * vy - y * vx)
-    return (vx + w * tx + (y * tz - z * ty),
-            vy + w * ty + (z * tx - x * tz),
-            vz + w * tz + (x * ty - y * tx))
-
-
-def _qexp(a0: float, a1: float, a2: float, scale: float) -> tuple[float, float, float, float]:
-    """The quaternion of the rotation vector ``(a0, a1, a2) / scale``."""
-    th = math.sqrt(a0 * a0 + a1 * a1 + a2 * a2) / scale
-    if th < 1e-12:
-        return (1.0, 0.5 * a0 / scale, 0.5 * a1 / scale, 0.5 * a2 / scale)
-    s = math.sin(0.5 * th) / (th * scale)
-    return (math.cos(0.5 * th), a0 * s, a1 * s, a2 * s)
-
-
-@dataclass
-class Parametrisation:
-    """States of one query and their sp poses: the pivot, the part's radius about it, and the
-    translation bounds (see the module docstring)."""
-
-    pivot: np.ndarray
-    radius: float
-    lo: np.ndarray
-    hi: np.ndarray
-
-    @staticmethod
-    def make(world, part: str, *, margin: float, pivot: np.ndarray | None = None) -> "Parametrisation":
-        box = world.part_box(part)
-        pv = pivot_of(world, part) if pivot is None else np.asarray(pivot, dtype=np.float64)
-        radius = radius_about(world, part, pv)
-        m = margin * radius + 2 * world.unit + world.tolerance
-        b = world.boundary
-        # translations that take any point of the part (within a radius of the pivot) from beyond
-        # one side of the boundary to beyond the other
-        lo = np.minimum(b.lo - pv - radius, b.lo - box.hi) - m
-        hi = np.maximum(b.hi - pv + radius, b.hi - box.lo) + m
-        return Parametrisation(pv.astype(np.float64), radius, lo, hi)
-
-    def pose(self, x, q) -> np.ndarray:
-        """The sp pose ``(7,)`` of translation ``x`` and quaternion ``q`` about the pivot."""
-        p = self.pivot
-        rx, ry, rz = _qrot(q, p)
-        return np.array([p[0] + x[0] - rx, p[1] + x[1] - ry, p[2] + x[2] - rz, q[0], q[1], q[2], q[3]])
-
-    def state_of_pose(self, pose) -> tuple[np.ndarray, np.ndarray]:
-        """``(x, q)`` of an sp pose."""
-        pose = np.asarray(pose, dtype=np.float64)
-        q = g.unit(pose[3:7])
-        rp = np.array(_qrot(q, self.pivot))
-        return pose[:3] + rp - self.pivot, q
-
-
-class _Space:
-    """One stage's OMPL state space and its states' sp poses.
-
-    ``kind``: ``"r3"`` (translation), ``"r4"`` (translation and the angle about ``axis`` times the
-    radius, within ``angle``), ``"r6"`` (translation and rotation vector times the radius, each
-    component within ``angle``), ``"se3"`` (OMPL's SE(3) space)."""
-
-    def __init__(self, ob, par: Parametrisation, kind: str, angle: float = math.pi, axis=None):
-        self.par, self.kind = par, kind
-        self.axis = None if axis is None else g.unit(axis)
-        r = par.radius
-        if kind == "se3":
-            space = ob.SE3StateSpace()
-            b = ob.RealVectorBounds(3)
-        else:
-            n = {"r3": 3, "r4": 4, "r6": 6}[kind]
-            space = ob.RealVectorStateSpace(n)
-            b = ob.RealVectorBounds(n)
-            for k in range(3, n):
-                b.setLow(k, -r * angle)
-                b.setHigh(k, r * angle)
-        for k in range(3):
-            b.setLow(k, float(par.lo[k]))
-            b.setHigh(k, float(par.hi[k]))
-        space.setBounds(b)
-        if kind == "se3":
-            space.setSubspaceWeight(1, 2.0 * r)
-        self.space = space
-
-    def pose(self, s) -> np.ndarray:
-        par = self.par
-        if self.kind == "se3":
-            q = s.rotation()
-            return par.pose((s.getX(), s.getY(), s.getZ()), (q.w, q.x, q.y, q.z))
-        if self.kind == "r3":
-            return par.pose((s[0], s[1], s[2]), (1.0, 0.0, 0.0, 0.0))
-        if self.kind == "r4":
-            a = s[3]
-            ax = self.axis
-            return par.pose((s[0], s[1], s[2]), _qexp(a * ax[0], a * ax[1], a * ax[2], par.radius))
-        return par.pose((s[0], s[1], s[2]), _qexp(s[3], s[4], s[5], par.radius))
-
-    def coords(self, s) -> np.ndarray:
-        """The state as numbers: ``(x, q)`` (7) for SE(3), else its real vector."""
-        if self.kind == "se3":
-            q = s.rotation()
-            return np.array([s.getX(), s.getY(), s.getZ(), q.w, q.x, q.y, q.z])
-        return np.array([s[k] for k in range({"r3": 3, "r4": 4, "r6": 6}[self.kind])])
-
-    def pose_of_coords(self, c) -> np.ndarray:
-        par = self.par
-        if self.kind == "se3":
-            return par.pose(c[:3], g.unit(c[3:7]))
-        if self.kind == "r3":
-            return par.pose(c[:3], (1.0, 0.0, 0.0, 0.0))
-        if self.kind == "r4":
-            ax = self.axis
-            return par.pose(c[:3], _qexp(c[3] * ax[0], c[3] * ax[1], c[3] * ax[2], par.radius))
-        return par.pose(c[:3], _qexp(c[3], c[4], c[5], par.radius))
-
-    def interpolate(self, a, b, s: float) -> np.ndarray:
-        """OMPL's interpolation between two coordinate vectors (linear; slerp for SE(3))."""
-        if self.kind == "se3":
-            pa = g.pose(a[:3], a[3:7])
-            pb = g.pose(b[:3], b[3:7])
-            return g.interpolate(pa, pb, s)
-        return (1 - s) * a + s * b
-
-    def alloc(self, x, q=(1.0, 0.0, 0.0, 0.0)):
-        st = self.space.allocState()
-        if self.kind == "se3":
-            st.setXYZ(float(x[0]), float(x[1]), float(x[2]))
-            r = st.rotation()
-            r.w, r.x, r.y, r.z = (float(v) for v in q)
-        else:
-            for k in range(3):
-                st[k] = float(x[k])
-            if self.kind == "r4":
-                st[3] = 0.0  # only the identity rotation is allocated in this space
-            if self.kind == "r6":
-                w = max(-1.0, min(1.0, float(q[0])))
-                th = 2.0 * math.acos(abs(w))
-                v = np.asarray(q[1:], dtype=float) * (1.0 if w >= 0 else -1.0)
-                n = float(np.linalg.norm(v))
-                a = v / n * th * self.par.radius if n > 1e-15 else np.zeros(3)
-                for k in range(3):
-                    st[3 + k] = float(a[k])
-        return st
 
 
 # ------------------------------------------------------------------------------------ planner
@@ -364,6 +204,16 @@ class OmplPlanner:
     """Further planner settings by OMPL setter: ``{"goal_bias": 0.1}`` calls ``setGoalBias(0.1)``."""
     salt: int = 0
     """Mixed into the query seeds (other random streams for the same ``--seed``)."""
+    resume: bool = True
+    """A stage asked again to solve the same problem (the same world, present parts, part, stage
+    and goals: a later round of the search's deepening, or of ``slice``) goes on growing the
+    planner's trees from where its last run stopped, instead of starting afresh: the time of all
+    its runs adds up to one run's. A problem whose path was found is not kept."""
+    keep_problems: int = 32
+    """Most problems kept for resuming (the oldest dropped first)."""
+    _kept: dict = field(default_factory=dict, init=False, repr=False, compare=False)
+    _kept_sig: tuple | None = field(default=None, init=False, repr=False, compare=False)
+    _kept_world: object = field(default=None, init=False, repr=False, compare=False)
 
     name = "ompl-se3"
     cost = 100
@@ -408,6 +258,9 @@ class OmplPlanner:
             raise PlanningError("resolution_factor, range_fraction and their quick_ forms must be positive")
         if not isinstance(self.options, dict):
             raise PlanningError("options must be a table of planner settings")
+        kp = self.keep_problems
+        if isinstance(kp, bool) or not isinstance(kp, int) or kp < 0:
+            raise PlanningError("keep_problems must be a whole number (0: none kept)")
         _, og, _ = _ompl()
         cls = getattr(og, self.planner)
         for key in self.options:
@@ -509,51 +362,21 @@ class OmplPlanner:
 
     def _stage(self, query, kind: str, angle: float, axis, stage_deadline: float, deadline: float,
                blockers: set, ob, og, coarse: bool = False):
-        """One OMPL problem; returns ((path, direction) or None, a summary dict)."""
+        """One OMPL problem, run until ``stage_deadline`` (resumed where the same problem ran
+        before, see :attr:`resume`); returns ((path, direction) or None, a summary dict)."""
         world = query.world
         part = query.part
         plain = self.setup == "plain"
-        par = Parametrisation.make(world, part, margin=self.margin,
-                                   pivot=np.zeros(3) if plain else None)
-        sp_ = _Space(ob, par, kind, angle, axis)
-        ss = og.SimpleSetup(sp_.space)
-        si = ss.getSpaceInformation()
-        invalid_seen = [0]
-        to_pose = sp_.pose
-
-        def valid(s) -> bool:
-            p = to_pose(s)
-            if world.is_valid(part, p):
-                return True
-            if invalid_seen[0] < 16:  # who is in the way (a sample of the invalid states)
-                invalid_seen[0] += 1
-                blockers.update(world.collisions(part, p))
-            return False
-
-        ss.setStateValidityChecker(valid)
-        if not plain:
-            res = (self.quick_resolution_factor if coarse else self.resolution_factor) * world.resolution
-            si.setStateValidityCheckingResolution(min(0.5, res / sp_.space.getMaximumExtent()))
-        if plain:
-            rng = None
-        elif coarse:
-            rng = self.quick_range_fraction * world.boundary.diagonal
-        else:
-            rng = self.range if self.range is not None else self.range_fraction * world.boundary.diagonal
-        goals = ob.GoalStates(si)
-        # the goal: the part clear of the boundary; the baseline's goal states lie along the six
-        # world axes (every direction of the boundary's faces), sp's along the query's directions too
         exits = self._directions(query) if not plain else [s * e for e in np.eye(3) for s in (1.0, -1.0)]
-        for d in exits:
-            goals.addState(sp_.alloc(d * world.exit_distance(part, d)))
-        ss.setStartState(sp_.alloc(np.zeros(3)))
-        ss.setGoal(goals)
-        ss.setPlanner(self._make_planner(og, si, rng))
-        if self.planner in _OPTIMIZING and not self.optimize:
-            obj = ob.PathLengthOptimizationObjective(si)
-            obj.setCostThreshold(ob.Cost(math.inf))
-            ss.setOptimizationObjective(obj)
-        ss.setup()
+        key = (part, kind, round(float(angle), 12), None if axis is None else tuple(float(v) for v in axis),
+               bool(coarse), tuple(tuple(float(v) for v in d) for d in exits))
+        kept = self._kept_for(world)
+        run = kept.pop(key, None) if self.resume and not plain else None
+        resumed = run is not None
+        if run is None:
+            run = self._problem(world, part, kind, angle, axis, coarse, exits, ob, og)
+        ss, si, sp_, par, res, rng, seen = run
+        seen["blockers"], seen["n"] = blockers, 0
         t = clock.now()
         ptc = ob.PlannerTerminationCondition(lambda: clock.now() > stage_deadline)
         status = ss.solve(ptc)
@@ -561,10 +384,14 @@ class OmplPlanner:
                    "max_rotation_deg": round(math.degrees(angle), 3),
                    "axis": None if axis is None else [float(v) for v in axis],
                    "range": rng, "check_resolution": None if plain else res,
-                   "seconds": round(clock.now() - t, 3),
+                   "seconds": round(clock.now() - t, 3), "resumed": resumed,
                    "ompl_status": status.asString() if hasattr(status, "asString") else str(status),
                    "pivot": [float(v) for v in par.pivot]}
         if not ss.haveExactSolutionPath():
+            if self.resume and not plain:
+                kept[key] = run  # the next run of this problem goes on from here
+                while len(kept) > self.keep_problems:
+                    kept.pop(next(iter(kept)))
             return None, summary
         opath = ss.getSolutionPath()
         raw = np.array([sp_.coords(opath.getState(k)) for k in range(opath.getStateCount())])
@@ -578,7 +405,64 @@ class OmplPlanner:
             return None, summary
         return (path, exit_direction(path, (0.0, 0.0, 1.0))), summary
 
-    def _simplify(self, og, si, opath, sp_: _Space) -> np.ndarray:
+    def _kept_for(self, world) -> dict:
+        """The problems kept for resuming on this world as it is now (the same object, the same
+        parts present); those of another world or another set of present parts can never run
+        again (removal is monotone) and are dropped."""
+        sig = (id(world), float(world.tolerance), tuple(bool(v) for v in world.present_mask))
+        if self._kept_sig != sig or self._kept_world is not world:
+            self._kept.clear()
+            self._kept_sig, self._kept_world = sig, world
+        return self._kept
+
+    def _problem(self, world, part, kind, angle, axis, coarse, exits, ob, og):
+        """A fresh OMPL problem: ``(setup, space information, space, parametrisation, checking
+        resolution, range, the checker's record of blockers)``."""
+        plain = self.setup == "plain"
+        par = Parametrisation.make(world, part, margin=self.margin,
+                                   pivot=np.zeros(3) if plain else None)
+        sp_ = Space(ob, par, kind, angle, axis)
+        ss = og.SimpleSetup(sp_.space)
+        si = ss.getSpaceInformation()
+        seen = {"blockers": set(), "n": 0}
+        to_pose = sp_.pose
+
+        def valid(s) -> bool:
+            p = to_pose(s)
+            if world.is_valid(part, p):
+                return True
+            if seen["n"] < 16:  # who is in the way (a sample of the invalid states of each run)
+                seen["n"] += 1
+                seen["blockers"].update(world.collisions(part, p))
+            return False
+
+        ss.setStateValidityChecker(valid)
+        res = None
+        if not plain:
+            res = (self.quick_resolution_factor if coarse else self.resolution_factor) * world.resolution
+            si.setStateValidityCheckingResolution(min(0.5, res / sp_.space.getMaximumExtent()))
+        if plain:
+            rng = None
+        elif coarse:
+            rng = self.quick_range_fraction * world.boundary.diagonal
+        else:
+            rng = self.range if self.range is not None else self.range_fraction * world.boundary.diagonal
+        goals = ob.GoalStates(si)
+        # the goal: the part clear of the boundary; the baseline's goal states lie along the six
+        # world axes (every direction of the boundary's faces), sp's along the query's directions too
+        for d in exits:
+            goals.addState(sp_.alloc(d * world.exit_distance(part, d)))
+        ss.setStartState(sp_.alloc(np.zeros(3)))
+        ss.setGoal(goals)
+        ss.setPlanner(self._make_planner(og, si, rng))
+        if self.planner in _OPTIMIZING and not self.optimize:
+            obj = ob.PathLengthOptimizationObjective(si)
+            obj.setCostThreshold(ob.Cost(math.inf))
+            ss.setOptimizationObjective(obj)
+        ss.setup()
+        return ss, si, sp_, par, res, rng, seen
+
+    def _simplify(self, og, si, opath, sp_: Space) -> np.ndarray:
         """OMPL's simplifier on the planner's path (a fixed number of attempts: deterministic);
         returns the states' coordinates."""
         ps = og.PathSimplifier(si)
@@ -591,7 +475,7 @@ class OmplPlanner:
 
     # ------------------------------------------------------------------ re-validation and repair
 
-    def _finish(self, world, part, sp_: _Space, raw, simplified, deadline, ob, og):
+    def _finish(self, world, part, sp_: Space, raw, simplified, deadline, ob, og):
         """The path to return (sp poses), re-validated at a quarter of the world's resolution, and
         how it was obtained (``"simplified"``, ``"planner"``, ``"repaired"``), or ``(None,
         "rejected")``."""
@@ -615,7 +499,7 @@ class OmplPlanner:
         return shortcut(world, part, path, fine, deadline), how
 
     @staticmethod
-    def _poses(world, part, sp_: _Space, coords, fine: float) -> np.ndarray:
+    def _poses(world, part, sp_: Space, coords, fine: float) -> np.ndarray:
         """sp poses along OMPL's motions between the states ``coords``: each motion subdivided so
         that sp's interpolation between neighbours stays within a small fraction of ``fine`` of
         OMPL's."""
@@ -679,6 +563,19 @@ class OmplPlanner:
         path = np.array(out)
         return path if check_path(world, part, path, fine, first_only=False).valid else None
 
+    def reconnect(self, world, part: str, a, b, deadline: float, seed: int = 0):
+        """A path from pose ``a`` to pose ``b`` valid at the world's fine resolution (a short OMPL
+        query between the two, seeded by ``seed``; see :meth:`_reconnect`), or None; stops at
+        ``deadline`` (:func:`sp.clock.now`)."""
+        ob, og, ou = _ompl()
+        _reseed(ou, query_seed(seed, part, 999_999))
+        try:
+            return self._reconnect(world, part, Parametrisation.make(world, part, margin=self.margin),
+                                   np.asarray(a, dtype=np.float64), np.asarray(b, dtype=np.float64),
+                                   deadline, ob, og)
+        finally:
+            _log_level(ou)
+
     def _reconnect(self, world, part, par, a, b, deadline, ob, og):
         """A path from pose ``a`` to pose ``b`` valid at the fine resolution, or None: RRTConnect in a
         box around the two, about the world origin (so that OMPL interpolates as sp does), in R^3
@@ -704,7 +601,7 @@ class OmplPlanner:
     @staticmethod
     def _reconnect_in(world, part, origin, kind, a, b, limit, ob, og, rng: float | None = None):
         fine = fine_resolution(world)
-        sp_ = _Space(ob, origin, kind)
+        sp_ = Space(ob, origin, kind)
         ss = og.SimpleSetup(sp_.space)
         si = ss.getSpaceInformation()
         if kind == "r3":

@@ -13,6 +13,7 @@ import sys
 import numpy as np
 import pytest
 
+from sp import clock
 from sp import geometry as g
 from sp.errors import PlanningError
 from sp.formats import load
@@ -28,7 +29,8 @@ import fcl  # noqa: F401 (a dependency: missing, it fails)
 
 from planners import ompl_se3  # noqa: E402
 from planners.kit import shortcut  # noqa: E402
-from planners.ompl_se3 import OmplPlanner, Parametrisation, _Space  # noqa: E402
+from planners.ompl_se3 import OmplPlanner, Parametrisation  # noqa: E402
+from planners.ompl_space import Space  # noqa: E402
 
 OMPL_NAMES = ["ompl-se3", "ompl-r3", "rrt", "rrtconnect", "rrtstar", "informedrrtstar", "sorrtstar",
               "aorrtc", "bitstar", "fmt", "bfmt", "kpiece1", "bkpiece1", "lbkpiece1"]
@@ -72,6 +74,7 @@ def test_prm_is_registered_but_refused_with_the_reason(name):
     ({"space": "se2"}, "space"),
     ({"stages": ("r3", "r5")}, "r5"),
     ({"stages": ("r3",), "shares": (1.0, 2.0)}, "shares"),
+    ({"keep_problems": -1}, "keep_problems"),
 ])
 def test_unknown_settings_are_errors(settings, message):
     with pytest.raises(PlanningError, match=message):
@@ -166,6 +169,45 @@ def test_default_stages_start_quick_and_end_in_se3():
         OmplPlanner(quick_resolution_factor=0)
 
 
+def _work_clock(world):
+    c = world.counters
+    return clock.work_clock(lambda: clock.work_seconds(c.checks, c.pairs, c.pair_vertices))
+
+
+@pytest.mark.parametrize("resume", [True, False])
+def test_a_stage_asked_again_goes_on_where_it_stopped(resume):
+    """The search's deepening asks a planner again, with more time, for a part it did not find: a
+    resumed stage keeps growing its trees, so that the runs add up (a fresh run with the same seed
+    only repeats the last one's samples). On the work clock (deterministic) the key needs about 5 s
+    of one run in SE(3); runs of 2 s find it on the third or fourth try when resumed, and never
+    (in three tries) when each starts afresh."""
+    world = World(load(SCENES / "rotation_key.sp"))
+    pl = OmplPlanner(stages=("se3",), shares=(1.0,), resume=resume)
+    found_at, stages = None, []
+    with _work_clock(world):
+        for k in range(5 if resume else 3):
+            r = pl.plan(query(world, "key_1", seed=2, time_limit=2.0))
+            stages.append(r.detail["stages"][-1])
+            if r.found:
+                found_at = k
+                break
+    assert [st["resumed"] for st in stages] == [resume and k > 0 for k in range(len(stages))]
+    if resume:
+        assert found_at is not None and 2 <= found_at <= 4, stages
+        assert_valid_removal(world, "key_1", r.path)
+        assert not pl._kept  # a found problem is not kept
+    else:
+        assert found_at is None and not pl._kept
+    # another set of present parts (or another world) drops what was kept
+    if resume:
+        pl.plan(query(world, "key_1", seed=2, time_limit=0.5))
+        assert len(pl._kept) == 1
+        world.remove("base_1")
+        pl._kept_for(world)
+        assert not pl._kept
+        world.add("base_1")
+
+
 # ------------------------------------------------------------------------------------ re-validation
 
 
@@ -182,7 +224,7 @@ def test_a_path_the_simplifier_broke_is_caught():
     import ompl.geometric as og
     world = World(load(SCENES / "l_slot.sp"))
     par = Parametrisation.make(world, "peg_1", margin=0.1)
-    space = _Space(ob, par, "r3")
+    space = Space(ob, par, "r3")
     good, broken = _lslot_paths(world)
     planner = OmplPlanner()
     path, how = planner._finish(world, "peg_1", space, good, broken, float("inf"), ob, og)
@@ -195,7 +237,7 @@ def test_a_broken_path_is_repaired_or_rejected():
     import ompl.geometric as og
     world = World(load(SCENES / "l_slot.sp"))
     par = Parametrisation.make(world, "peg_1", margin=0.1)
-    space = _Space(ob, par, "r3")
+    space = Space(ob, par, "r3")
     good, broken = _lslot_paths(world)
     # the corner cut: from the far end of the leg diagonally into the vertical leg, through the wall
     cut = np.array([[0.0, 0, 0], [-3.0, 0, 0], [-6.05, 4.0, 0], [-6.05, 9.5, 0]])
@@ -280,16 +322,25 @@ from sp.formats import load
 from sp.search import plan
 p = plan(load(SCENE), planners=("ompl-r3",), seed=0)
 print("complete", p.complete)
+# a planner kept to the end with a problem kept for resuming (OMPL objects alive at exit)
+from sp.world import World
+from sp.query import RemovalQuery
+from planners.ompl_se3 import OmplPlanner
+KEEP = OmplPlanner(stages=("se3",), shares=(1.0,))
+w = World(load(KEY))
+r = KEEP.plan(RemovalQuery("key_1", w, ((1.0, 0.0, 0.0),), None, 0.3, 2))
+print("kept", len(KEEP._kept))
 """
 
 
 def test_no_ompl_log_or_nanobind_leak_warnings_in_library_use():
     """A script that plans with OMPL and ends normally (no os._exit): nothing from OMPL or nanobind
     on stderr, unless logging is turned up."""
-    code = LIBRARY_USE.replace("SCENE", repr(str(SCENES / "l_slot.sp")))
+    code = LIBRARY_USE.replace("SCENE", repr(str(SCENES / "l_slot.sp"))).replace(
+        "KEY", repr(str(SCENES / "rotation_key.sp")))
     r = subprocess.run([sys.executable, "-c", code], cwd=REPO, capture_output=True, text=True, timeout=300)
     assert r.returncode == 0, r.stderr
-    assert "complete True" in r.stdout
+    assert "complete True" in r.stdout and "kept 1" in r.stdout
     assert "leaked" not in r.stderr and "nanobind" not in r.stderr
     assert "Info:" not in r.stderr and "Warning:" not in r.stderr and "Error:" not in r.stderr
     # asked for (-v, logging at INFO): OMPL's information is shown

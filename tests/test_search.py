@@ -548,3 +548,22 @@ def test_a_fastening_that_deadlocks_with_the_geometry_names_the_cycle():
     assert got["block"].cycle == ("block held by bolt", "bolt blocked by block")
     assert "straight: held by bolt" in got["block"].tried
     assert "bolt" in got["block"].blocked_by
+
+
+def test_the_last_part_leaves_even_when_the_time_is_up(monkeypatch):
+    """When the plan's time runs out just as the last but one part leaves, the last part, alone,
+    still leaves straight (nothing is left for it to collide with): the plan is complete, not
+    "timeout" for a part that needs no search. With two or more parts left the time still ends
+    the plan."""
+    from sp.formats import load
+    from sp.check import check
+    from sp.search import Search
+    asm = load(SCENES / "l_slot.sp")
+    monkeypatch.setattr(Search, "time_up", lambda self: len(self.present_list()) <= 1)
+    p = plan(asm, seed=0)
+    assert p.complete, p.unresolved
+    assert [s.part for s in p.steps] == ["peg_1", "base_1"] and p.steps[-1].planner == "straight"
+    assert check(asm, p).ok
+    monkeypatch.setattr(Search, "time_up", lambda self: True)
+    p = plan(asm, seed=0)
+    assert not p.complete and not p.steps and {u.reason for u in p.unresolved} == {"timeout"}

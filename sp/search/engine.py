@@ -327,6 +327,8 @@ class Search(Outcomes, Repair):
             present = self.present_list()
             if not present or (stop_when_removed and not (stop_when_removed & set(present))):
                 return []
+            if len(present) == 1 and self.time_up() and self.lone_step(present[0], approach):
+                continue
             if self.time_up():
                 self.timed_out = True
                 break
@@ -421,6 +423,20 @@ class Search(Outcomes, Repair):
             if best is not None:
                 return best
         return None
+
+    def lone_step(self, part: str, approach) -> bool:
+        """The last part, alone, leaves straight even when the plan's time is up: nothing is left
+        for it to collide with, so the move needs no search (one straight try on an empty world,
+        with a second of its own). False where it still fails (a robot that cannot reach it)."""
+        if self.straight is None:
+            return False
+        for d in ([approach] if approach is not None else []) + list(self.dirs[part]):
+            r = self.straight.plan(RemovalQuery(part, self.world, (d,), d, 1.0, self.opts.seed))
+            self._account(part, r)
+            if r.found and self.reach_ok(part, r):
+                self.remove(part, r, d)
+                return True
+        return False
 
     def own_axis_step(self, present) -> np.ndarray | None:
         """Remove a part along one of its own principal axes (both ways) when no approach
