@@ -169,11 +169,11 @@ class OmplPlanner:
     """Relative time of each stage (``"axes"`` shares its time among its axes)."""
     slice: float = 0.0
     """0: each stage once, in order, with its share of the time (a stage that ends early leaves its
-    time to the next). Else the stages take turns: in round ``k`` each runs afresh for
-    ``slice * 2**k`` seconds times its share over the mean share, until one finds a path or the
-    time is up (restarts: a quick stage is not kept waiting behind a slow one, and an unlucky long
-    run is cut short; on the ATA assemblies it did not pay, the solving stage needing a few
-    seconds in one run)."""
+    time to the next). Else the stages take turns: in round ``k`` each runs for ``slice * 2**k``
+    seconds times its share over the mean share, until one finds a path or the time is up (a quick
+    stage is not kept waiting behind a slow one; with ``resume`` a stage's turns add up to one
+    run, without it each turn starts afresh with a seed of its own, a restart; on the ATA
+    assemblies turns did not pay, the solving stage needing a few seconds in one run)."""
     setup: str = "sp"
     """``"sp"``: the set-up above; ``"plain"``: OMPL's defaults, the benchmarks' baseline."""
     range: float | None = None

@@ -124,7 +124,9 @@ class RelaxPlanner:
                                  checks=budget.checks, tried=(label,), detail=detail)
         key = (id(world.assembly), world.present, part)
         self._kept = {k: v for k, v in self._kept.items() if k[:2] == key[:2]}  # other present sets: done
-        state = self._kept.setdefault(key, {"paths": {}, "tries": 0, "fails": 0, "seeks": 0})
+        # the state holds the assembly, so that its id is not reused while the state is kept
+        state = self._kept.setdefault(key, {"paths": {}, "tries": 0, "fails": 0, "seeks": 0,
+                                            "assembly": world.assembly})
         blockers: set[str] = set()
         try:
             path = self._run(query, world, part, tols, state, budget, blockers)
@@ -189,6 +191,8 @@ class RelaxPlanner:
                 state["seeks"] += 1
                 r = self._seeker.plan(q)
                 blockers.update(r.blockers)
+                if r.status is Status.INVALID_START:
+                    return None  # not even the assembled pose is free there: nothing to carry
                 if not r.found:
                     continue
                 paths[round(tols[top], 15)] = np.asarray(r.path, dtype=np.float64)
