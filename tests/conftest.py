@@ -40,6 +40,25 @@ def scenes(folder: Path = SCENES, pattern: str = "*.sp") -> list[Path]:
     return sorted(Path(folder).rglob(pattern))
 
 
+def assert_valid_removal(world, part, path):
+    """``path`` starts at the assembled pose, ends outside the boundary, and every motion passes
+    the world's check at a quarter of its resolution (what ``sp check`` does)."""
+    import numpy as np
+    from sp import geometry as g
+    assert np.allclose(path[0], g.IDENTITY)
+    assert world.outside_boundary(part, path[-1])
+    for a, b in zip(path[:-1], path[1:]):
+        assert world.check_motion(part, a, b, resolution=world.resolution / 4).valid
+
+
+def work_clock_of(world):
+    """The work clock (:mod:`sp.clock`) counting ``world``'s collision work, as ``--reproducible``
+    plans do: deterministic budgets in tests."""
+    from sp import clock
+    c = world.counters
+    return clock.work_clock(lambda: clock.work_seconds(c.checks, c.pairs, c.pair_vertices))
+
+
 def removal_query(world, part, seed=0, time_limit=30.0):
     """A removal query of ``part`` along its principal axes and their opposites (as the search
     poses it, without a deadline)."""

@@ -13,7 +13,6 @@ import sys
 import numpy as np
 import pytest
 
-from sp import clock
 from sp import geometry as g
 from sp.errors import PlanningError
 from sp.formats import load
@@ -22,7 +21,7 @@ from sp.query import Status, available_planners, load_planners
 from sp.search import plan
 from sp.world import World
 
-from conftest import REPO, SCENES, removal_query  # noqa: E402
+from conftest import REPO, SCENES, assert_valid_removal, removal_query, work_clock_of  # noqa: E402
 
 import ompl  # noqa: F401 (a dependency: missing, it fails)
 import fcl  # noqa: F401 (a dependency: missing, it fails)
@@ -38,13 +37,6 @@ REFUSED = ["prm", "prmstar"]   # their solve() calls Python from a second thread
 
 
 query = removal_query
-
-
-def assert_valid_removal(world, part, path):
-    assert np.allclose(path[0], g.IDENTITY)
-    assert world.outside_boundary(part, path[-1])
-    for a, b in zip(path[:-1], path[1:]):
-        assert world.check_motion(part, a, b, resolution=world.resolution / 4).valid
 
 
 # ------------------------------------------------------------------------------------ registry
@@ -169,11 +161,6 @@ def test_default_stages_start_quick_and_end_in_se3():
         OmplPlanner(quick_resolution_factor=0)
 
 
-def _work_clock(world):
-    c = world.counters
-    return clock.work_clock(lambda: clock.work_seconds(c.checks, c.pairs, c.pair_vertices))
-
-
 @pytest.mark.parametrize("resume", [True, False])
 def test_a_stage_asked_again_goes_on_where_it_stopped(resume):
     """The search's deepening asks a planner again, with more time, for a part it did not find: a
@@ -184,7 +171,7 @@ def test_a_stage_asked_again_goes_on_where_it_stopped(resume):
     world = World(load(SCENES / "rotation_key.sp"))
     pl = OmplPlanner(stages=("se3",), shares=(1.0,), resume=resume)
     found_at, stages = None, []
-    with _work_clock(world):
+    with work_clock_of(world):
         for k in range(5 if resume else 3):
             r = pl.plan(query(world, "key_1", seed=2, time_limit=2.0))
             stages.append(r.detail["stages"][-1])

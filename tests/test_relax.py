@@ -8,8 +8,6 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from sp import clock
-from sp import geometry as g
 from sp import model as m
 from sp.check import check
 from sp.errors import PlanningError
@@ -19,24 +17,12 @@ from sp.query import Status, load_planners
 from sp.search import plan
 from sp.world import World
 
-from conftest import SCENES, removal_query
+from conftest import SCENES, assert_valid_removal, removal_query, work_clock_of
 
 from planners.relax import RelaxPlanner
 
 
 FAST = {"factor": 4.0, "max_relax": 0.005}  # three levels: 1, 4 and 16 times the tolerance
-
-
-def _work_clock(world):
-    c = world.counters
-    return clock.work_clock(lambda: clock.work_seconds(c.checks, c.pairs, c.pair_vertices))
-
-
-def assert_valid_removal(world, part, path):
-    assert np.allclose(path[0], g.IDENTITY)
-    assert world.outside_boundary(part, path[-1])
-    for a, b in zip(path[:-1], path[1:]):
-        assert world.check_motion(part, a, b, resolution=world.resolution / 4).valid
 
 
 def test_registered_by_name_after_ompl():
@@ -72,7 +58,7 @@ def test_the_path_holds_in_the_query_world(scene, part):
     world = World(load(SCENES / scene))
     before = world.counters.checks
     pl = RelaxPlanner(**FAST)
-    with _work_clock(world):
+    with work_clock_of(world):
         r = pl.plan(removal_query(world, part, seed=0, time_limit=30.0))
     assert r.status is Status.FOUND, r.detail
     assert r.checks == world.counters.checks - before > 0
@@ -88,7 +74,7 @@ def test_same_seed_same_path_on_the_work_clock():
     paths = []
     for _ in range(2):
         world = World(load(SCENES / "maze.sp"))
-        with _work_clock(world):
+        with work_clock_of(world):
             r = RelaxPlanner(**FAST).plan(removal_query(world, "peg_1", seed=3, time_limit=30.0))
         assert r.found
         paths.append(r.path)
@@ -102,7 +88,7 @@ def test_a_caged_part_is_not_found_never_blocked():
              box((2, -3, -2), (3, 3, 2)), box((-2, -3, -2), (2, -2, 2)), box((-2, 2, -2), (2, 3, 2))]
     parts = [m.Part(f"wall_{k}", s) for k, s in enumerate(outer)] + [m.Part("block", box((-1, -1, -1), (1, 1, 1)))]
     world = World(m.Assembly(tuple(parts)))
-    with _work_clock(world):
+    with work_clock_of(world):
         r = RelaxPlanner(**FAST).plan(removal_query(world, "block", seed=0, time_limit=3.0))
     assert r.status is Status.TIMEOUT and not r.complete and not r.found
     assert r.blockers and r.blockers <= {p.name for p in parts[:-1]}
