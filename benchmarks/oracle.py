@@ -6,16 +6,16 @@ the exact oracle (``sp check --oracle exact``, :func:`sp.oracle.check_exact`).
     python benchmarks/oracle.py run   [--work out/oracle] [--step-fraction 0.5] [--only NAME,...]
                                       [--exact-limit SECONDS] [--results benchmarks/results/oracle]
 
-``plans`` makes the corpus with ``sp plan`` (one process each, explicit ``--planner`` chains, so it
-does not depend on the default chain; ``--time-limit`` ``--limit`` a part query and
+``plans`` makes the corpus with plain ``sp plan`` (one process each, ``--reproducible``; no
+``--planner`` and no ``--tolerance``: the plans a user gets, with the default chain, the tolerance
+ladder and the pairs' allowances; ``--time-limit`` ``--limit`` a part query and
 ``--plan-time-limit`` twice that, the process killed a minute later): every scene in ``scenes/``
-with a chain that solves it (the blocks model also as an assembly and a repair, and as IGES; the L
-slot also with RRTConnect, whose path turns; the bay; the threaded bolts of ``scenes/threaded/``
-with ``straight, screw``, the one with interfering flanks included, which is not solved: its
-partial plan is in the corpus), and the ATA rotational data (``../shared/data/ata-rotational``:
-the 8 ``general/`` assemblies, and the puzzles ``doublealpha``, whose parts overlap as assembled,
-and ``mobius_light``) with the chain ``straight, axis-path, follow, hinge, ompl-se3`` at tolerance
-0.006, seed 1. A plan already in ``--work`` is kept; ``plans.json`` there logs each ``sp plan``.
+(the blocks model also as an assembly and a repair, and as IGES; the bay; the threaded bolts of
+``scenes/threaded/``, the one with interfering flanks included), the L slot once more with
+RRTConnect alone (``--planner straight,rrtconnect``, the one expert chain: its path turns), and
+the ATA rotational data (``../shared/data/ata-rotational``: the 8 ``general/`` assemblies, and the
+puzzles ``doublealpha``, whose parts overlap as assembled, and ``mobius_light``), seed 1. A plan
+already in ``--work`` is kept; ``plans.json`` there logs each ``sp plan``.
 
 ``run`` checks every plan of the corpus with both oracles, and tampered copies of each. A tamper
 must make a physically different motion, measured, not assumed: where the tampered path puts the
@@ -87,27 +87,26 @@ sys.path.insert(0, str(ROOT))
 DATA = ROOT.parent / "shared" / "data" / "ata-rotational"
 ATA_GENERAL = ("06397", "07631", "08862", "09301", "11019", "11356", "11780", "16505")
 ATA_PUZZLES = ("doublealpha", "mobius_light")
-ATA_CHAIN = "straight,axis-path,follow,hinge,ompl-se3"
 
 SCENES = [
-    # name, scene, extra arguments of sp plan
-    ("blocks_model", "scenes/blocks_model.sp", ["--planner", "straight"]),
-    ("blocks_model_assembly", "scenes/blocks_model.sp", ["--planner", "straight", "--op", "assembly"]),
-    ("blocks_model_repair", "scenes/blocks_model.sp", ["--planner", "straight", "--op", "repair",
-                                                       "--target", "inblock_1"]),
-    ("l_slot", "scenes/l_slot.sp", ["--planner", "straight,axis-path"]),
+    # name, scene, extra arguments of sp plan: none but the operation, so that each plan is the one
+    # plain `sp plan` makes (the default chain, the tolerance ladder, the pairs' allowances)
+    ("blocks_model", "scenes/blocks_model.sp", []),
+    ("blocks_model_assembly", "scenes/blocks_model.sp", ["--op", "assembly"]),
+    ("blocks_model_repair", "scenes/blocks_model.sp", ["--op", "repair", "--target", "inblock_1"]),
+    ("l_slot", "scenes/l_slot.sp", []),
+    # the one expert chain: RRTConnect alone, whose path turns where the default's slides
     ("l_slot_rrtconnect", "scenes/l_slot.sp", ["--planner", "straight,rrtconnect", "--seed", "1"]),
-    ("maze", "scenes/maze.sp", ["--planner", "straight,axis-path"]),
-    ("bent_rod", "scenes/bent_rod.sp", ["--planner", "straight,axis-path,follow"]),
-    ("rotation_key", "scenes/rotation_key.sp", ["--planner", "straight,hinge"]),
-    ("reach_faces", "scenes/reach_faces.sp", ["--planner", "straight,axis-path"]),
-    ("blocks_model_igs", "scenes/blocks_model.igs", ["--planner", "straight"]),
-    ("bay", "scenes/bay.sp", ["--planner", "straight"]),
-    # threaded bolts in nuts: a helix (README: `--planner straight,screw`)
-    ("bolt_nut_rh", "scenes/threaded/bolt_nut_rh/scene.toml", ["--planner", "straight,screw"]),
-    ("bolt_nut_lh_flange", "scenes/threaded/bolt_nut_lh_flange/scene.toml", ["--planner", "straight,screw"]),
-    ("bolt_nut_rh_interfering", "scenes/threaded/bolt_nut_rh_interfering/scene.toml",
-     ["--planner", "straight,screw"]),
+    ("maze", "scenes/maze.sp", []),
+    ("bent_rod", "scenes/bent_rod.sp", []),
+    ("rotation_key", "scenes/rotation_key.sp", []),
+    ("reach_faces", "scenes/reach_faces.sp", []),
+    ("blocks_model_igs", "scenes/blocks_model.igs", []),
+    ("bay", "scenes/bay.sp", []),
+    # threaded bolts in nuts: unscrewed along a helix
+    ("bolt_nut_rh", "scenes/threaded/bolt_nut_rh/scene.toml", []),
+    ("bolt_nut_lh_flange", "scenes/threaded/bolt_nut_lh_flange/scene.toml", []),
+    ("bolt_nut_rh_interfering", "scenes/threaded/bolt_nut_rh_interfering/scene.toml", []),
 ]
 
 
@@ -136,7 +135,7 @@ def corpus(work: Path, ata) -> list[dict]:
             folder = DATA / kind / i
             out.append({"name": f"ata_{i}", "scene": str(work / f"ata_{i}" / "scene.toml"), "ata": str(folder),
                         "plan": str(work / f"ata_{i}.json"),
-                        "args": ["--planner", ATA_CHAIN, "--tolerance", "0.006", "--seed", "1"]})
+                        "args": ["--seed", "1"]})
     return out
 
 

@@ -3,7 +3,8 @@
 By default it is the wall clock (``time.monotonic()``). A plan made with ``--reproducible``
 (:attr:`sp.search.PlanOptions.reproducible`) runs on a *work clock* instead: its seconds are the
 collision work done since the plan started, at a fixed nominal cost (:func:`work_seconds`: so
-much a pose check and a narrow-phase pair test, the latter growing with the meshes' size). Every budget
+much a pose check and a narrow-phase pair test, the latter growing with the surface where the pair
+lies close, its near-contact size). Every budget
 (the plan's time limit, a part's query time, a sampling planner's stage share and rounds) is then
 spent in work, not in seconds of a machine that may be slow or loaded, so the same scene, options
 and seed give the same plan on any machine, at any load.
@@ -23,21 +24,32 @@ import math
 import time
 from contextlib import contextmanager
 
-__all__ = ["CHECK_SECONDS", "PAIR_SECONDS", "VERTEX_SECONDS", "WorkClock", "now", "work_clock", "work_seconds",
+__all__ = ["CHECK_SECONDS", "PAIR_SECONDS", "NEAR_SECONDS", "WorkClock", "now", "work_clock", "work_seconds",
            "wall_cap", "active"]
 
 CHECK_SECONDS = 20e-6
 """Work-clock seconds of one pose check, its narrow-phase tests apart (the Python around them)."""
 PAIR_SECONDS = 60e-6
-"""Work-clock seconds of one narrow-phase (FCL) pair test of two small meshes..."""
-VERTEX_SECONDS = 0.75e-6
-"""... and per vertex of the two meshes (a test near contact costs more on finer meshes: measured
-about 80-160 us a test for meshes of 50 vertices, 2.5 ms for a thread's 3,300, on one core)."""
+"""Work-clock seconds of one narrow-phase (FCL) pair test of two parts that touch at a few places..."""
+NEAR_SECONDS = 2e-6
+"""... and per vertex of the pair's near-contact size (:meth:`sp.world.World.near_size`: the
+vertices of either mesh that lie close to the other's as assembled): FCL's cost grows with the
+surface that lies close, not with the meshes' sizes. Measured on one core at load about 2, a pose
+check's real cost against its price (1,000 random poses at 0 to 0.2 of the diagonal
+from the assembled one): ATA ``key_light_1`` and ``general/16505`` (6,000 to 7,600 collision
+vertices, near sizes 46 and 145) 12 to 237 us, priced 86 to 370 us; the bolts of
+``scenes/threaded`` in their nuts (near sizes 1,426 and 1,768) 7 to 12 ms as assembled, priced 2.9
+to 3.6 ms, and 0.03 to 1.8 ms away from it, priced the same; a bolt of the blocks model in its hole
+4 ms as assembled, priced 0.9 ms, and 18 to 30 us away from it. Until 2026-12-24 the price grew
+with the meshes' vertex counts (0.75 us a vertex, calibrated on the threads): it priced the ATA
+tests at 2.3 to 6 ms, 40 to 400 times their cost, so that a reproducible plan of an ATA assembly
+did about a hundredth of the work its budget meant (``general/16505``, seed 1, gave up after 8 s
+of wall time)."""
 
 
-def work_seconds(checks: int, pairs: int, pair_vertices: int) -> float:
+def work_seconds(checks: int, pairs: int, pair_near: int) -> float:
     """The work clock's seconds for this much collision work (see :class:`sp.world.Counters`)."""
-    return checks * CHECK_SECONDS + pairs * PAIR_SECONDS + pair_vertices * VERTEX_SECONDS
+    return checks * CHECK_SECONDS + pairs * PAIR_SECONDS + pair_near * NEAR_SECONDS
 
 
 _FAR = 1e9

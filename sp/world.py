@@ -76,8 +76,10 @@ class Counters:
     pairs: int = 0
     """Narrow-phase (FCL) pair tests."""
     pair_vertices: int = 0
-    """The two collision meshes' vertex counts, summed over the pair tests (their size: what a test
-    near contact costs grows with it; :mod:`sp.clock`'s work clock reads it)."""
+    """The two collision meshes' vertex counts, summed over the pair tests (their size)."""
+    pair_near: int = 0
+    """The pairs' near-contact sizes (:meth:`World.near_size`), summed over the pair tests: what a
+    test costs grows with the surface that lies close (:mod:`sp.clock`'s work clock reads it)."""
 
 
 @dataclass(frozen=True)
@@ -240,6 +242,8 @@ class World:
         if not self.resolution > 0:
             raise ValueError("resolution must be positive")
         self.counters = Counters()
+        self._near: dict[tuple[int, int], int] = {}
+        self._kd: dict[int, tuple] = {}
         self._pair: dict[tuple[int, int], tuple] = {}
         self.allowances: dict[tuple[str, str], float] = {}
         self.gross_overlaps: dict[tuple[str, str], float] = {}
@@ -351,6 +355,40 @@ class World:
                          f"more than {self.max_allowance:g} of the smaller part's size ({size:.4g}): the model is "
                          "wrong there (fix the scene), or give a larger --tolerance")
         return "; ".join(lines)
+
+    def near_size(self, i: int, j: int) -> int:
+        """The near-contact size of parts ``i`` and ``j`` (indices): how many vertices of either
+        collision mesh lie within twice the larger mean vertex spacing of the other's vertices, as
+        assembled. FCL's narrow phase descends to the triangles wherever two surfaces lie that
+        close, so a test of a pair that fits closely (a thread in its nut: over a thousand) costs
+        milliseconds, and one of parts that touch at a few places (tens) costs tens of
+        microseconds, whatever their meshes' sizes: the work clock (:mod:`sp.clock`) prices a test
+        by it. Computed once per pair, when first tested."""
+        key = (i, j) if i < j else (j, i)
+        n = self._near.get(key)
+        if n is None:
+            (ti, si), (tj, sj) = self._tree(i), self._tree(j)
+            r = 2.0 * max(si, sj)
+            n = 0
+            for v, lo, hi, t in ((self._vert[i], self._lo[j], self._hi[j], tj),
+                                 (self._vert[j], self._lo[i], self._hi[i], ti)):
+                v = v[np.all((v >= lo - r) & (v <= hi + r), axis=1)]
+                if len(v):
+                    n += int(np.count_nonzero(np.isfinite(t.query(v, distance_upper_bound=r)[0])))
+            self._near[key] = n
+        return n
+
+    def _tree(self, i: int):
+        """(k-d tree of part ``i``'s collision vertices, their mean spacing)."""
+        kd = self._kd.get(i)
+        if kd is None:
+            from scipy.spatial import cKDTree
+            v = self._vert[i]
+            t = cKDTree(v)
+            d = t.query(v, k=2)[0][:, 1] if len(v) > 1 else np.zeros(1)
+            d = d[d > 0]
+            kd = self._kd[i] = (t, float(np.mean(d)) if len(d) else 0.0)
+        return kd
 
     def _pair_objects(self, i: int, j: int):
         """(moving object of i, static object of j) for the narrow phase of the pair."""
@@ -530,9 +568,12 @@ class World:
         req = self._req
         pairs = self._pair
         nv = self._nv
+        near = self._near
         for j in candidates:
             self.counters.pairs += 1
             self.counters.pair_vertices += nv[i] + nv[j]
+            w = near.get((i, j) if i < j else (j, i))
+            self.counters.pair_near += w if w is not None else self.near_size(i, j)
             if (i, j) in pairs:
                 mv, st = pairs[(i, j)]
                 mv.setTransform(tf)
@@ -699,6 +740,7 @@ class World:
                 checks += 1
                 self.counters.pairs += 1
                 self.counters.pair_vertices += self._nv[i] + self._nv[j]
+                self.counters.pair_near += self.near_size(i, j)
                 if fcl.collide(mvj, stj, self._req, fcl.CollisionResult()):
                     blockers[self.names[j]] = t
                     free = min(free, t)

@@ -56,7 +56,7 @@ def work_clock_of(world):
     plans do: deterministic budgets in tests."""
     from sp import clock
     c = world.counters
-    return clock.work_clock(lambda: clock.work_seconds(c.checks, c.pairs, c.pair_vertices))
+    return clock.work_clock(lambda: clock.work_seconds(c.checks, c.pairs, c.pair_near))
 
 
 def removal_query(world, part, seed=0, time_limit=30.0):

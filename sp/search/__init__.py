@@ -158,7 +158,7 @@ def _work_done(searches) -> float:
     if not searches:
         return 0.0
     c = searches[-1].world.counters
-    return clock.work_seconds(c.checks, c.pairs, c.pair_vertices)
+    return clock.work_seconds(c.checks, c.pairs, c.pair_near)
 
 
 def self_check(assembly, result: Plan, tried: dict | None = None) -> None:
