@@ -162,3 +162,33 @@ def test_the_seed_is_in_the_plan_and_changes_only_what_samples():
     assert a.stats["seed"] == 1 and b.stats["seed"] == 2
     da, db = a.to_json(), b.to_json()
     assert differing_fields(da, db) == {"stats.seed"}
+
+
+def test_the_work_clock_prices_a_test_by_the_surface_that_lies_close():
+    """FCL's narrow phase costs what the surfaces that lie close cost, not what the meshes weigh: a
+    bolt threaded in its nut (a few thousand vertices, nearly all of its thread close to the nut's)
+    costs milliseconds a test, a key in an ATA lock (7,600 collision vertices that touch at a few
+    places) tens of microseconds. The work clock prices a test by the pair's near-contact size, so
+    the thread's test is priced more than ten times the key's, though its meshes are smaller (the
+    vertex-count price had it the other way round, and a reproducible ATA plan did a hundredth of
+    the work its budget meant)."""
+    from sp import clock
+    from sp.world import World
+    from conftest import shared_file
+    bolt = World(sp.load(SCENES / "threaded" / "bolt_nut_rh"))
+    key = World(sp.load(shared_file("data", "ata-rotational", "puzzle", "key_light_1")))
+
+    def priced(world, part, other):
+        world.reset_counters()
+        assert world.is_valid(part, [0, 0, 0, 1, 0, 0, 0])
+        c = world.counters
+        assert c.pairs == 1
+        return clock.work_seconds(c.checks, c.pairs, c.pair_near), c.pair_vertices, \
+            world.near_size(world.index[part], world.index[other])
+
+    (tb, vb, nb), (tk, vk, nk) = priced(bolt, "bolt", "nut"), priced(key, "1", "0")
+    assert vb < vk and nb > 1000 > 100 > nk, (vb, vk, nb, nk)
+    assert tb > 10 * tk
+    assert 1e-3 < tb < 1e-2 and 5e-5 < tk < 5e-4, (tb, tk)  # the costs measured (sp.clock.NEAR_SECONDS)
+    # the size is the pair's, either way round, and computed once
+    assert bolt.near_size(bolt.index["nut"], bolt.index["bolt"]) == nb
