@@ -2,8 +2,9 @@
 
 ``sp check --oracle exact`` re-validates a plan with a method that shares nothing with the collision
 world of :mod:`sp.world` (FCL over eroded meshes, bisection of motions at a resolution from the
-parts' sizes): of sp it imports only :mod:`sp.errors` and its own mesher :mod:`sp.oracle_solids`
-(which imports only :mod:`sp.errors` and :mod:`sp.model`). Everything that decides validity is
+parts' sizes): of sp it imports only :mod:`sp.errors`, its own overlap measures
+:mod:`sp.oracle_measure` and its own mesher :mod:`sp.oracle_solids` (which imports only
+:mod:`sp.errors` and :mod:`sp.model`). Everything that decides validity is
 written here: the interpolation, the sampling density, the overlap measure, the contact rule, the
 boundary and the bookkeeping of which parts are present.
 
@@ -33,7 +34,7 @@ Overlap measure
     a quarter of the allowed overlap and the allowed overlap, the rule itself is applied: ``I``
     eroded by a polyhedron ``P`` that encloses a ball of half the allowed overlap (their
     Minkowski difference) is not empty where ``I`` holds a ball of the allowed diameter: a
-    violation (one up to 7 % deeper may pass).
+    violation (one up to 8.5 % deeper may pass: :data:`sp.oracle_measure.BALL_REACH`).
 
 Contact rule (the plan's)
     Touching is not interference: the overlap may not exceed the tolerance. Parts that overlap as
@@ -53,7 +54,13 @@ Sampling
     tolerance`` (default 1/2): no point of the moving part travels more than ``step`` between two
     samples. A pose whose box (the part's box turned and moved) misses a present part's box is
     not intersected with it. Along a segment a part is walked past each present part with steps
-    of ``step`` plus a lower bound of their gap (:func:`_walk`). Every sample is judged; only
+    of ``step`` plus a lower bound of their gap (:func:`_walk`), or, for a pair that overlaps as
+    assembled, plus up to half of its slack (``allowed`` less the overlap kept) where the two
+    parts, each eroded by a polyhedron inscribed in a ball reaching into that slack, do not meet
+    (:class:`sp.oracle_measure.Slack`): the largest ball inside grows in diameter no faster than
+    the part moves.
+    Where the parts eroded at the allowed diameter do not meet, no ball of it fits, and the ball
+    test below is not asked. Every sample is judged; only
     work whose answer is known is skipped: the ball test (the Minkowski difference of ``I`` and
     ``P``, costly; asked at most poses of a turn in contact) is answered in two exact stages.
     (1) ``c + P`` inside ``I`` puts ``c + k v`` inside ``I`` for each vertex ``v`` of ``P`` (``k =
@@ -73,6 +80,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .errors import PlanningError, SceneError
+from .oracle_measure import BALL, Slack, ball_depth, box, measure, thickness
 from .oracle_solids import part_solid
 
 __all__ = ["OracleReport", "Overlap", "check_exact", "interpolate", "quat_rotation",
@@ -201,22 +209,6 @@ def _matrix34(pose) -> np.ndarray:
     return M
 
 
-def _thickness(mf, inter) -> float:
-    """The overlap measure of an intersection: the largest ``2 V / S`` of its connected pieces."""
-    if inter.is_empty():
-        return 0.0
-    v = inter.volume()
-    if not v > 0:
-        return 0.0
-    pieces = inter.decompose() if inter.num_vert() > 0 else []
-    best = 0.0
-    for piece in pieces or [inter]:
-        pv, ps = piece.volume(), piece.surface_area()
-        if pv > 0 and ps > 0:
-            best = max(best, 2.0 * pv / ps)
-    return best
-
-
 class _Sweep:
     """The volume a closed solid sweeps when translated by ``d``: the solid and the prisms that its
     faces facing ``d`` sweep (a point ``y + l d`` of the sweep either lies in the solid or on the
@@ -252,14 +244,17 @@ class _Sweep:
         return self.mf.Manifold.batch_boolean([self.solid] + prisms, self.mf.OpType.Add)
 
 
-def _walk(mf, A: _Body, B: _Body, a, b, travel: float, step: float, allowed: float, search: float):
+def _walk(mf, A: _Body, B: _Body, a, b, travel: float, step: float, allowed: float, search: float,
+          slack: Slack | None = None):
     """Walk part ``A`` from pose ``a`` to ``b`` past the present part ``B``: from each sampled pose
     to the next, no point of ``A`` moves more than ``step`` plus a lower bound of their gap there
     (the distance of their boxes, or manifold3d's ``min_gap`` where the solids do not intersect,
-    up to ``search``, else 0). A point of ``A`` at least ``g`` from ``B`` moved by at most ``g +
-    step`` lies at most ``step`` inside ``B``: no pose between two samples holds a deeper overlap
-    than a uniform sampling at ``step`` allows. Returns ``(poses, intersections, [(s, pose,
-    overlap)])``, every measured overlap, stopping at the first above ``allowed``."""
+    up to ``search``), or, where they intersect as a pair that overlaps as assembled, plus the
+    clearance that ``slack`` (:class:`Slack`) finds below the allowed overlap. A point of ``A`` at
+    least ``g`` from ``B`` moved by at most ``g + step`` lies at most ``step`` inside ``B``, and the
+    largest ball inside their intersection grows in diameter by at most the motion: no pose between two samples holds
+    a deeper overlap than a uniform sampling at ``step`` allows. Returns ``(poses, intersections,
+    [(s, pose, overlap)])``, every measured overlap, stopping at the first above ``allowed``."""
     s = 0.0
     poses = inter = 0
     found = []
@@ -280,8 +275,9 @@ def _walk(mf, A: _Body, B: _Body, a, b, travel: float, step: float, allowed: flo
                 # B clipped to a window about A's box: exact for the intersection, and for gaps up
                 # to `search` (what the window leaves out is farther than that from A)
                 clip = (plo - 2 * search, phi + 2 * search)
-                Bc = B.solid ^ _box(clip[0], clip[1], mf)
-            moved = A.solid.transform(_matrix34(pose))
+                Bc = B.solid ^ box(clip[0], clip[1], mf)
+            M = _matrix34(pose)
+            moved = A.solid.transform(M)
             both = moved ^ Bc
             if both.is_empty() or not both.volume() > 0:
                 # a gap query costs several intersections: asked where the last one paid (a gap
@@ -295,88 +291,23 @@ def _walk(mf, A: _Body, B: _Body, a, b, travel: float, step: float, allowed: flo
                     gap = 0.0
                     since += 1
             else:
-                d = _measure(mf, both, allowed)
+                d, gap = _judge(mf, both, allowed, slack, M)
                 found.append((s, pose, d))
                 if d > allowed:
                     return poses, inter, found
-                gap = 0.0
         if s >= 1.0:
             return poses, inter, found
         s = min(1.0, s + (gap + step) / travel) if travel > 0 else 1.0
 
 
-def _measure(mf, inter, allowed: float) -> float:
-    """The overlap of an intersection, judged against ``allowed``: its thickness (``2 V / S``),
-    and where that lies between a quarter of ``allowed`` and ``allowed``, the plan's rule itself
-    (:func:`_holds_ball`: a ball of diameter ``allowed`` inside; this catches a crescent); where
-    it holds the ball the measure returned is ``allowed`` and a little more (``BALL``)."""
-    d = _thickness(mf, inter)
-    if allowed / 4 < d <= allowed:
-        # the polyhedron (vertices 1/cos^2(pi/n) out) encloses the ball: a violation found is real
-        if _holds_ball(mf, inter, allowed):
-            return allowed * BALL
-    return d
 
 
-def _holds_ball(mf, inter, diameter: float) -> bool:
-    """Whether ``inter`` holds a translate of :func:`_ball` (``diameter``): their Minkowski
-    difference is not empty, found in two cheaper stages (the module's docstring, *Sampling*)."""
-    J, tiny = inter, 0.5 * 4.0 / 3.0 * math.pi * ((1.0 - _BALL_SHRINK) * diameter / 2) ** 3
-    for v in _ball_points(mf):
-        J = J ^ inter.translate(tuple(float(c) for c in -_BALL_SHRINK * diameter * v))
-        if J.is_empty() or not J.volume() >= tiny:
-            return False
-    bb = np.asarray(J.bounding_box(), dtype=np.float64)
-    pad = diameter / 2 / math.cos(math.pi / _BALL_SEGMENTS) ** 2 + 0.1 * diameter
-    clipped = inter ^ _box(bb[:3] - pad, bb[3:] + pad, mf)
-    return not clipped.minkowski_difference(_ball(mf, diameter)).is_empty()
-
-
-_BALL_SHRINK, _BALL_POINTS = 0.97, []  # stage 1 of _holds_ball: its ball's vertices scaled by this
-
-
-def _ball_points(mf) -> np.ndarray:
-    """The vertices of :func:`_ball` for a diameter of 1, in farthest-point order."""
-    if not _BALL_POINTS:
-        v = np.asarray(_ball(mf, 1.0).to_mesh64().vert_properties, dtype=np.float64)[:, :3]
-        order = [0]
-        while len(order) < len(v):
-            order.append(int(np.argmax(np.linalg.norm(v[:, None] - v[order][None], axis=2).min(axis=1))))
-        _BALL_POINTS.append(v[order])
-    return _BALL_POINTS[0]
-
-
-def _ball(mf, diameter: float):
-    """The polyhedron of :func:`_measure`'s ball test: it encloses the ball of ``diameter``."""
-    return mf.Manifold.sphere(diameter / 2 / math.cos(math.pi / _BALL_SEGMENTS) ** 2, _BALL_SEGMENTS)
-
-
-def _ball_depth(mf, inter, thickness: float, rel: float = 0.01) -> float:
-    """The smallest diameter whose :func:`_ball` the intersection does not hold (to ``rel``), by
-    bisection from its thickness: the overlap an assembled pair keeps, on the scale of the rule
-    the poses are judged by."""
-    lo, hi = 0.0, 3.0 * thickness
-    while _holds_ball(mf, inter, hi):
-        lo, hi = hi, 2.0 * hi
-        if hi > 1e3 * thickness:
-            return hi
-    while hi - lo > rel * hi:
-        mid = 0.5 * (lo + hi)
-        lo, hi = (mid, hi) if _holds_ball(mf, inter, mid) else (lo, mid)
-    return hi
-
-
-BALL = 1.0 + 1e-9  # an overlap reported as allowed * BALL holds a ball of the allowed diameter
-
-_BALL_SEGMENTS = 12
-"""Segments of the polyhedral ball: it encloses the true ball, reaching up to 1/cos^2(pi/12) (7 %)
-beyond it (an overlap up to 7 % deeper than allowed may pass)."""
-
-
-def _box(lo, hi, mf):
-    size = np.maximum(hi - lo, 1e-300)
-    return mf.Manifold.cube(tuple(float(x) for x in size)).translate(tuple(float(x) for x in lo))
-
+def _judge(mf, inter, allowed: float, slack: Slack | None, M) -> tuple[float, float]:
+    """The overlap of an intersection at the pose ``M`` and the clearance left there: by the
+    pair's :class:`Slack` where it overlaps as assembled, else :func:`measure` (no clearance)."""
+    if slack is not None:
+        return slack.judge(inter, M)
+    return measure(mf, inter, allowed), 0.0
 
 # --------------------------------------------------------------------------------------- report
 
@@ -501,15 +432,25 @@ def check_exact(assembly, plan, *, tolerance: float | None = None,
                 continue
             n_inter += 1
             inter = A.solid ^ B.solid
-            d = _thickness(mf, inter)
+            d = thickness(mf, inter)
             if d > 1e-6 * tol:  # less is round-off where faces touch
                 # measured with the rule the poses are judged by (the largest ball it holds): the
                 # thickness alone understates a chunky overlap up to 3 times, and the assembled
                 # pose would then break its own allowance
-                d = max(d, _ball_depth(mf, inter, d))
+                d = max(d, ball_depth(mf, inter, d))
                 assembled[(a, b)] = assembled[(b, a)] = d
 
     allowed = lambda a, b: allowed_overlap(assembled.get((a, b), 0.0), tol)  # noqa: E731
+    slacks: dict[tuple[str, str], Slack] = {}
+    eroded: dict = {}  # the parts' erosions, shared by their pairs
+
+    def slack_of(a: str, b: str) -> Slack | None:
+        """The room left to a pair that overlaps as assembled (its erosions built when first asked)."""
+        if (a, b) not in assembled:
+            return None
+        if (a, b) not in slacks:
+            slacks[(a, b)] = Slack(mf, bodies[a].solid, bodies[b].solid, allowed(a, b), assembled[(a, b)], eroded)
+        return slacks[(a, b)]
 
     # who is present
     op = plan.operation
@@ -648,13 +589,14 @@ def check_exact(assembly, plan, *, tolerance: float | None = None,
                         pad = 1e-6 * diag + tol
                         clo = np.maximum(plo[meet].min(axis=0) - pad, B.lo - pad)
                         chi = np.minimum(phi[meet].max(axis=0) + pad, B.hi + pad)
-                        Bc = B.solid ^ _box(clo, chi, mf)
+                        Bc = B.solid ^ box(clo, chi, mf)
                         if Bc.is_empty():
                             continue
                         key = (p, o)
                         for idx in np.nonzero(meet)[0]:
                             n_inter += 1
-                            d = _measure(mf, A.solid.transform(_matrix34(poses[idx])) ^ Bc, allowed(p, o))
+                            M = _matrix34(poses[idx])
+                            d, _ = _judge(mf, A.solid.transform(M) ^ Bc, allowed(p, o), slack_of(p, o), M)
                             ov = Overlap(k, p, o, j + 1, float(sv[idx]), tuple(float(x) for x in poses[idx]),
                                          d, allowed(p, o))
                             if key not in best or d > best[key].measured:
@@ -671,7 +613,7 @@ def check_exact(assembly, plan, *, tolerance: float | None = None,
                     if (p, o) in bad:
                         continue
                     poses_walked, inter_walked, found = _walk(mf, bodies[p], bodies[o], a, b, travel, step,
-                                                              allowed(p, o), 16 * tol)
+                                                              allowed(p, o), 16 * tol, slack_of(p, o))
                     n_poses += poses_walked
                     n_inter += inter_walked
                     key = (p, o)
@@ -761,7 +703,7 @@ def overlaps_at(assembly, part: str, others, pose, tolerance: float) -> dict[str
     out = {}
     for o in others:
         B = _body(assembly.part(o), tolerance)
-        out[o] = _thickness(mf, moved ^ B.solid)
+        out[o] = thickness(mf, moved ^ B.solid)
     return out
 
 

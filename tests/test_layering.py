@@ -6,7 +6,8 @@ imports of every module of ``sp/`` and ``planners/`` (function-level imports inc
 - no module imports an underscore name from another module, or reads one through a module alias
   (``g._x``);
 - only ``sp/cli/`` imports argparse;
-- the exact oracle (``sp/oracle.py``) imports nothing of sp but its errors, so that it shares no
+- the exact oracle (``sp/oracle*.py``) imports nothing of sp but its errors, its model and its own
+  modules, so that it shares no
   code with the world it re-checks;
 - no module is longer than :data:`MAX_LINES` lines, but those listed in :data:`ONE_IDEA` (each a
   single idea, said why).
@@ -27,7 +28,7 @@ LAYERS: list[tuple[str, ...]] = [
     ("sp.geometry",),                                         # 1 geometry
     ("sp.mesh",),                                             # 2 meshing
     ("sp.formats",),                                          # 3 formats
-    ("sp.world", "sp.heuristics", "sp.threads", "sp.oracle", "sp.oracle_solids"),  # 4 world and its users
+    ("sp.world", "sp.heuristics", "sp.threads", "sp.oracle", "sp.oracle_measure", "sp.oracle_solids"),  # 4 world and its users
     ("sp.plan", "sp.query"),                                  # 5 plan data, the planner protocol
     ("planners", "sp.robot"),                                 # 6 planners, robots
     ("sp.check",),                                            # 7 the independent check
@@ -229,8 +230,8 @@ def test_only_the_cli_knows_argparse():
 
 
 def test_the_exact_oracle_shares_no_code_with_the_world():
-    allowed = {"sp.errors", "sp.model", "sp.oracle_solids"}
-    for name in ("sp.oracle", "sp.oracle_solids"):
+    allowed = {"sp.errors", "sp.model", "sp.oracle_measure", "sp.oracle_solids"}
+    for name in ("sp.oracle", "sp.oracle_measure", "sp.oracle_solids"):
         if name not in MODULES:
             continue
         imported = {t for t, _, _ in _imports(name)[0]}

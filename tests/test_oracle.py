@@ -16,6 +16,7 @@ import pytest
 import sp
 from sp import geometry as g
 from sp import oracle as eo
+from sp import oracle_measure as om
 from sp.cli import main
 from sp.errors import PlanningError
 from sp.model import Assembly, MeshData, Part
@@ -74,7 +75,7 @@ def _both(asm, plan):
 
 
 def test_imports_nothing_of_the_world_the_mesh_or_the_planners():
-    for module in ("oracle.py", "oracle_solids.py"):
+    for module in ("oracle.py", "oracle_measure.py", "oracle_solids.py"):
         tree = ast.parse((ROOT / "sp" / module).read_text())
         imported = set()
         for node in ast.walk(tree):
@@ -184,6 +185,38 @@ def test_a_preexisting_overlap_kept_is_valid_deepened_is_not():
     deepest = max(rep.worst, key=lambda o: o.measured)
     assert deepest.allowed == pytest.approx(rep.assembled[("a", "b")] + TOL)
     assert deepest.measured > deepest.allowed
+
+
+def test_a_kept_overlap_is_walked_in_strides_of_its_slack():
+    # a block sunk 0.2 into the other (allowed: 0.18 + a quarter of it), slid 0.5 along the contact:
+    # every pose intersects, and a uniform walk at the step (tol / 2) would intersect 100 of them;
+    # where no ball reaching into the slack fits, the walk strides up to half the slack more
+    asm = _blocks(gap_y=-0.2)
+    rep = eo.check_exact(asm, _plan([_pose(), _pose((0.5, 0, 0)), _pose((0.5, 5, 0))]))
+    assert rep.ok, rep.problems
+    assert rep.step == pytest.approx(TOL / 2)
+    assert rep.intersections < 0.5 / rep.step, rep.intersections
+
+
+def test_the_strides_along_a_kept_overlap_do_not_step_over_a_bump():
+    # a narrow block sunk 0.2 into a long one slides 2.4 along it, over a bump 0.052 high and 0.2
+    # wide: the ball of the allowed diameter fits only while the block is within about 0.01 of
+    # the bump's middle, between two of the coarse pass's poses (0.08 apart); the walk must find
+    # it (a clearance ten times too large steps over it)
+    import manifold3d as mf
+    man = mf.Manifold.cube((3.5, 1, 1)).translate((-0.5, 0, 0)) + \
+        mf.Manifold.cube((0.2, 0.052, 1)).translate((1.595, 1, 0))
+    m = man.to_mesh64()
+    b = MeshData(np.asarray(m.vert_properties)[:, :3].copy(), np.asarray(m.tri_verts).astype(np.int64))
+    asm = Assembly((Part("a", mesh=_box([0, 0.8, 0], [0.27, 1.8, 1])), Part("b", mesh=b)))
+    steps = (Step("a", "remove", np.array([_pose(), _pose((2.4, 0, 0)), _pose((2.4, 5, 0))], float), "test"),
+             Step("b", "remove", np.array([_pose(), _pose((0, -9, 0))], float), "test"))
+    plan = Plan("disassembly", steps, TOL, g.Box(np.array([-0.6, -0.1, -0.1]), np.array([3.1, 2.1, 1.1])), True,
+                stats={"seconds": 0, "collision_checks": 0})
+    rep = eo.check_exact(asm, plan)
+    assert not rep.ok and any("a overlaps b in a region that holds a ball" in p for p in rep.problems), rep.problems
+    bad = max(rep.worst, key=lambda o: o.measured)
+    assert 1.53 < bad.pose[0] < 1.59 and bad.pose[0] not in (1.52, 1.6), bad.pose
 
 
 def test_world_passes_a_slide_along_a_kept_overlap():
@@ -382,7 +415,7 @@ def test_an_ata_plan_of_sp_is_accepted_by_both(tmp_path):
 def test_the_ball_test_shortcut_answers_as_the_minkowski_difference():
     # _holds_ball skips the Minkowski difference only where no ball fits: the same answer as it on
     # tilted slabs thinner and thicker than the ball, and on crescents (a shaft pressed into its bore)
-    mf = eo._mf()
+    import manifold3d as mf
     d = 0.006
     shapes = [mf.Manifold.cube((0.1, 0.1, t)).rotate((20, 35, 0)) for t in (0.3 * d, 0.9 * d, 1.1 * d, 3 * d)]
     outside_bore = mf.Manifold.cube((1, 1, 1), True) - mf.Manifold.cylinder(1, 0.05, 0.05, 96, True)
@@ -390,7 +423,41 @@ def test_the_ball_test_shortcut_answers_as_the_minkowski_difference():
         shapes.append(mf.Manifold.cylinder(0.1, 0.05, 0.05, 96, True).translate((push, 0, 0)) ^ outside_bore)
     answers = []
     for inter in shapes:
-        want = not inter.minkowski_difference(eo._ball(mf, d)).is_empty()
-        assert eo._holds_ball(mf, inter, d) == want
+        want = not inter.minkowski_difference(om.ball(mf, d)).is_empty()
+        assert om.holds_ball(mf, inter, d) == want
         answers.append(want)
     assert answers == [False, False, True, True, False, True, True]
+
+
+def test_a_pose_that_the_slack_calls_clear_holds_no_ball_for_the_distance_it_gives():
+    # a shaft pressed into its bore by `push` (kept: 0.3 of the allowed): where the parts eroded
+    # below the allowed diameter do not meet, the shaft may be pressed in by the clearance given
+    # and the intersection still holds no ball of the allowed diameter; the slack's verdict is the
+    # ball test's at every push, with the test asked only where the erosions at the allowed meet
+    import manifold3d as mf
+    allowed = 0.006
+    bore = mf.Manifold.cube((1, 1, 1), True) - mf.Manifold.cylinder(1, 0.05, 0.05, 96, True)
+    shaft = mf.Manifold.cylinder(0.1, 0.05, 0.05, 96, True)
+    sl = om.Slack(mf, shaft, bore, allowed, 0.3 * allowed)
+    assert sl.levels == pytest.approx([allowed - 0.35 * allowed, allowed - 0.175 * allowed])
+    seen = set()
+    for push in np.linspace(0.1, 1.5, 15) * allowed:
+        M = np.array([[1, 0, 0, push], [0, 1, 0, 0], [0, 0, 1, 0]], dtype=float)
+        inter = shaft.translate((push, 0, 0)) ^ bore
+        d, c = sl.judge(inter, M)
+        assert (d > allowed) == om.holds_ball(mf, inter, allowed), push / allowed
+        if not sl.centres(M, allowed).is_empty():
+            seen.add("may fit")
+            assert c == 0
+        if c > 0:
+            seen.add(c)
+            assert min(abs(c - f * allowed) for f in (0.35, 0.175)) < 1e-12, c  # allowed - D
+            assert not om.holds_ball(mf, shaft.translate((push + c, 0, 0)) ^ bore, allowed)
+    assert "may fit" in seen and len(seen) >= 3, seen  # both clearances given, and pushes left to the test
+    # and the clearance is about as large as it may be: pressed in by 2.5 times it, a ball fits
+    tight = [push for push in np.linspace(0.1, 1.5, 15) * allowed
+             if 0 < (c := sl.judge(shaft.translate((push, 0, 0)) ^ bore,
+                                   np.array([[1, 0, 0, push], [0, 1, 0, 0], [0, 0, 1, 0]], float))[1])
+             and om.holds_ball(mf, shaft.translate((push + 2.5 * c, 0, 0)) ^ bore, allowed)]
+    assert tight, "no push where 2.5 times the clearance lets a ball in"
+    assert om.holds_ball(mf, shaft.translate((1.2 * allowed, 0, 0)) ^ bore, allowed)

@@ -288,8 +288,8 @@ def test_bad_geometry_names_the_part():
 
 
 def test_imports_only_the_model_and_the_errors_of_sp():
-    allowed = {"sp.errors", "sp.model", "sp.oracle_solids"}
-    for module in ("oracle.py", "oracle_solids.py"):
+    allowed = {"sp.errors", "sp.model", "sp.oracle_measure", "sp.oracle_solids"}
+    for module in ("oracle.py", "oracle_measure.py", "oracle_solids.py"):
         tree = ast.parse((ROOT / "sp" / module).read_text())
         for node in ast.walk(tree):
             if isinstance(node, ast.Import):
