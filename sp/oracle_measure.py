@@ -52,8 +52,9 @@ class Slack:
     ``A ⊖ B_D`` lies in ``A ⊖ Q_D`` whichever way ``Q_D`` is turned, so where ``g (A ⊖ Q_D)`` and
     ``B ⊖ Q_D`` do not meet, no ball of ``D`` fits. Each part is eroded once per diameter
     (manifold3d's Minkowski difference, a few seconds to a minute; built when first asked, shared
-    by the pairs of one check through ``cache``), and a pose costs one intersection of the two
-    eroded solids per diameter asked.
+    by the pairs of one check through ``cache``; only once the pair has asked the ball test
+    :attr:`WARMUP` times), and a pose costs one intersection of the two eroded solids per
+    diameter asked.
 
     At the allowed diameter this answers the ball test where no ball fits, without it; where the
     eroded solids meet, :func:`holds_ball` decides (its polyhedron encloses the ball, and so both
@@ -74,6 +75,11 @@ class Slack:
         self.levels = [self.allowed - f * slack for f in (0.5, 0.25) if f * slack > 0]
         self._cache = {} if cache is None else cache
         self.broken = False
+        self.tests = 0  # ball tests asked before the erosions are built
+
+    WARMUP = 16
+    """Ball tests a pair asks (10 ms to 0.6 s each) before its parts are eroded (a few seconds to a
+    minute each): most pairs that overlap as assembled (the ATA general set's) need a handful."""
 
     def _eroded(self, solid, D: float):
         key = (id(solid), D)
@@ -110,6 +116,14 @@ class Slack:
             return measure(mf, inter, allowed), 0.0
         d = thickness(mf, inter)
         if d > allowed:
+            return d, 0.0
+        if self.tests < self.WARMUP:
+            # judged as measure() does until the pair has asked the ball test often enough to pay
+            # for the erosions
+            if allowed / 4 < d:
+                self.tests += 1
+                if holds_ball(mf, inter, allowed):
+                    return allowed * BALL, 0.0
             return d, 0.0
         # no ball of the smallest diameter fits: none of the allowed either (the inscribed
         # polyhedra grow with the diameter), and the clearance is the largest; one intersection

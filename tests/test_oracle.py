@@ -439,6 +439,7 @@ def test_a_pose_that_the_slack_calls_clear_holds_no_ball_for_the_distance_it_giv
     bore = mf.Manifold.cube((1, 1, 1), True) - mf.Manifold.cylinder(1, 0.05, 0.05, 96, True)
     shaft = mf.Manifold.cylinder(0.1, 0.05, 0.05, 96, True)
     sl = om.Slack(mf, shaft, bore, allowed, 0.3 * allowed)
+    sl.WARMUP = 0  # eroded from the first pose (a check erodes a pair once it has asked 16 ball tests)
     assert sl.levels == pytest.approx([allowed - 0.35 * allowed, allowed - 0.175 * allowed])
     seen = set()
     for push in np.linspace(0.1, 1.5, 15) * allowed:
