@@ -1,6 +1,7 @@
 """The exact oracle's overlap measures (:mod:`sp.oracle`, whose docstring states the rule): the
 thickness of an intersection, the ball test of the plan's contact rule, and the depth an assembled
-pair keeps. Written apart from :mod:`sp.world`: manifold3d only (passed in as ``mf``)."""
+pair keeps. Written apart from :mod:`sp.world`: manifold3d only (passed in as ``mf``, but to
+measure the ball polyhedron once at import)."""
 
 from __future__ import annotations
 
