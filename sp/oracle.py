@@ -48,9 +48,10 @@ Interpolation (``plan-format.md``)
 
 Sampling
     A segment from pose ``a`` to ``b`` moves any point ``p`` of the part by at most
-    ``|t_b - t_a| + theta * |p|_max`` (``theta`` the segment's rotation angle, ``|p|_max`` the
-    largest distance of a vertex of the part from the world origin, about which ``R`` turns). The
-    segment is cut into ``n = ceil(that / step)`` equal steps of ``s``, ``step = step_fraction *
+    ``|t_b - t_a| + theta * r`` (``theta`` the segment's rotation angle, ``r`` the largest distance
+    of a vertex of the part's hull from the axis of that turn, which passes through the world
+    origin about which ``R`` turns: ``R(s) = R(q_a) exp(s theta u)`` turns each point about the
+    axis ``u``, fixed in the part's frame, and keeps its distance from it). The segment is cut into ``n = ceil(that / step)`` equal steps of ``s``, ``step = step_fraction *
     tolerance`` (default 1/2): no point of the moving part travels more than ``step`` between two
     samples. A pose whose box (the part's box turned and moved) misses a present part's box is
     not intersected with it. Along a segment a part is walked past each present part with steps
@@ -186,6 +187,26 @@ class _Body:
     hi: np.ndarray
     corners: np.ndarray   # (8, 3) corners of its box
     reach: float          # largest |p| over its vertices (the lever arm of a rotation about the origin)
+    hull: np.ndarray      # (m, 3) vertices of its convex hull (the farthest from any line are among them)
+
+    def lever(self, qa, qb) -> float:
+        """The largest distance of a point of the part from the axis of the turn from ``qa`` to
+        ``qb`` (through the part's origin, in its own frame): along the plan's interpolation
+        (``R(s) = R(qa) exp(s theta u)``, ``u`` fixed in the part's frame) a point ``y`` moves
+        by at most ``theta |ds|`` times its distance from that axis, which the rotation keeps. A
+        distance from a line is convex, so the hull's vertices bound it."""
+        qa, qb, th = _arc(np.asarray(qa, float), np.asarray(qb, float))
+        w1, x1, y1, z1 = qa[0], -qa[1], -qa[2], -qa[3]  # conj(qa) * qb: the turn in the part's frame
+        w2, x2, y2, z2 = qb
+        u = np.array([w1 * x2 + x1 * w2 + y1 * z2 - z1 * y2,
+                      w1 * y2 - x1 * z2 + y1 * w2 + z1 * x2,
+                      w1 * z2 + x1 * y2 - y1 * x2 + z1 * w2])
+        n = float(np.linalg.norm(u))
+        if th < 1e-9 or n < 1e-12:
+            return self.reach
+        u /= n
+        h = self.hull
+        return float(min(self.reach, np.max(np.linalg.norm(h - np.outer(h @ u, u), axis=1))))
 
 
 def _body(part, tol: float) -> _Body:
@@ -199,7 +220,10 @@ def _body(part, tol: float) -> _Body:
         v = np.zeros((1, 3))
     lo, hi = v.min(axis=0), v.max(axis=0)
     corners = np.array([[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1]) for z in (lo[2], hi[2])])
-    return _Body(part.name, solid, v, lo, hi, corners, float(np.max(np.linalg.norm(v, axis=1))))
+    hv = np.asarray(solid.hull().to_mesh64().vert_properties, dtype=np.float64)[:, :3]
+    if len(hv) < 4:  # flat or empty: its own vertices
+        hv = v
+    return _Body(part.name, solid, v, lo, hi, corners, float(np.max(np.linalg.norm(v, axis=1))), hv)
 
 
 def _matrix34(pose) -> np.ndarray:
@@ -523,8 +547,9 @@ def check_exact(assembly, plan, *, tolerance: float | None = None,
         need = 0
         for j in range(len(path) - 1):
             a, b = path[j], path[j + 1]
-            reach = max(bodies[p].reach for p in parts)
-            travel = float(np.linalg.norm(b[:3] - a[:3])) + _rotation_angle(a[3:7], b[3:7]) * reach
+            # a point moves at most the translation plus the angle times its distance from the axis
+            lever = max(bodies[p].lever(a[3:7], b[3:7]) for p in parts)
+            travel = float(np.linalg.norm(b[:3] - a[:3])) + _rotation_angle(a[3:7], b[3:7]) * lever
             n = max(1, int(math.ceil(travel / step)))
             segs.append((j, a, b, n))
             need += n + 1

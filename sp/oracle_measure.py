@@ -53,8 +53,8 @@ class Slack:
     ``A ⊖ B_D`` lies in ``A ⊖ Q_D`` whichever way ``Q_D`` is turned, so where ``g (A ⊖ Q_D)`` and
     ``B ⊖ Q_D`` do not meet, no ball of ``D`` fits. Each part is eroded once per diameter
     (manifold3d's Minkowski difference, a few seconds to a minute; built when first asked, shared
-    by the pairs of one check through ``cache``; only once the pair has asked the ball test
-    :attr:`WARMUP` times), and a pose costs one intersection of the two eroded solids per
+    by the pairs of one check through ``cache``; only once the pair's ball tests have cost a
+    share of that, :attr:`WARMUP`), and a pose costs one intersection of the two eroded solids per
     diameter asked.
 
     At the allowed diameter this answers the ball test where no ball fits, without it; where the
@@ -76,11 +76,16 @@ class Slack:
         self.levels = [self.allowed - f * slack for f in (0.5, 0.25) if f * slack > 0]
         self._cache = {} if cache is None else cache
         self.broken = False
-        self.tests = 0  # ball tests asked before the erosions are built
+        self.spent = 0  # triangles of the intersections ball-tested before the erosions are built
+        self.price = self.WARMUP * (a_solid.num_tri() + b_solid.num_tri())
 
-    WARMUP = 16
-    """Ball tests a pair asks (10 ms to 0.6 s each) before its parts are eroded (a few seconds to a
-    minute each): most pairs that overlap as assembled (the ATA general set's) need a handful."""
+    WARMUP = 25
+    """The pair's parts are eroded once the intersections it has ball-tested hold this many times
+    as many triangles as the two parts: about a third of what the erosions cost (measured here,
+    about 2.8 ms per part triangle and diameter, against about 0.11 ms per intersection triangle
+    for a ball test), so a pair that needs a handful of tests (the ATA general set's) never pays
+    for erosions, and one that needs thousands (a thread) pays at most a third more. Counted in
+    triangles, not seconds, so that a check samples the same poses on every run."""
 
     def _eroded(self, solid, D: float):
         key = (id(solid), D)
@@ -118,11 +123,11 @@ class Slack:
         d = thickness(mf, inter)
         if d > allowed:
             return d, 0.0
-        if self.tests < self.WARMUP:
-            # judged as measure() does until the pair has asked the ball test often enough to pay
-            # for the erosions
+        if self.spent < self.price:
+            # judged as measure() does until the pair's ball tests have cost enough to pay for the
+            # erosions
             if allowed / 4 < d:
-                self.tests += 1
+                self.spent += inter.num_tri()
                 if holds_ball(mf, inter, allowed):
                     return allowed * BALL, 0.0
             return d, 0.0

@@ -108,6 +108,31 @@ def test_interpolation_is_the_plan_formats_rule():
     assert np.allclose(eo.quat_rotation([0, 0, 0, 1]), np.diag([-1, -1, 1]))
 
 
+def test_a_turn_moves_no_point_farther_than_its_lever_allows():
+    # a rod along z (radius ~0.2, length 10) standing on its side (turned 90 deg about x), then
+    # turned 1 rad about its own axis: its points keep within 0.3 of that axis, a tenth of its reach
+    body = eo._body(Part("rod", mesh=_box([-0.2, -0.2, -5], [0.2, 0.2, 5])), TOL)
+    qa = np.asarray(g.quat_from_axis_angle([1, 0, 0], math.pi / 2))
+    w1, x1, y1, z1 = qa
+    w2, z2 = math.cos(0.5), math.sin(0.5)  # qa * (1 rad about the rod's own z)
+    qb = np.array([w1 * w2 - z1 * z2, x1 * w2 + y1 * z2, y1 * w2 - x1 * z2, z1 * w2 + w1 * z2])
+    assert body.reach > 5
+    assert body.lever(qa, qb) == pytest.approx(0.2 * math.sqrt(2), rel=1e-6)
+    # and on random turns the bound holds for every vertex between close parameters
+    rng = np.random.default_rng(3)
+    for _ in range(20):
+        qa, qb = (q / np.linalg.norm(q) for q in rng.normal(size=(2, 4)))
+        a, b = np.r_[rng.normal(size=3), qa], np.r_[rng.normal(size=3), qb]
+        theta = eo._rotation_angle(qa, qb)
+        lever = body.lever(qa, qb)
+        assert lever <= body.reach + 1e-12
+        ss = np.linspace(0, 1, 201)
+        poses = eo.interpolate(a, b, ss)
+        pts = np.stack([body.verts @ eo.quat_rotation(p[3:7]).T + p[:3] for p in poses])
+        moved = np.linalg.norm(np.diff(pts, axis=0), axis=2).max()
+        assert moved <= (ss[1] - ss[0]) * (np.linalg.norm(b[:3] - a[:3]) + theta * lever) * (1 + 1e-9) + 1e-12
+
+
 def _graze(depth: float, tol: float):
     """A bar (x 0.5..2, assembled turned -0.3 rad about z) turned 0.6 rad about z past a block
     whose face is ``depth`` inside the circle its far end sweeps: it reaches in only mid-turn."""
@@ -439,7 +464,7 @@ def test_a_pose_that_the_slack_calls_clear_holds_no_ball_for_the_distance_it_giv
     bore = mf.Manifold.cube((1, 1, 1), True) - mf.Manifold.cylinder(1, 0.05, 0.05, 96, True)
     shaft = mf.Manifold.cylinder(0.1, 0.05, 0.05, 96, True)
     sl = om.Slack(mf, shaft, bore, allowed, 0.3 * allowed)
-    sl.WARMUP = 0  # eroded from the first pose (a check erodes a pair once it has asked 16 ball tests)
+    sl.price = 0  # eroded from the first pose (a check erodes a pair once its ball tests have cost enough)
     assert sl.levels == pytest.approx([allowed - 0.35 * allowed, allowed - 0.175 * allowed])
     seen = set()
     for push in np.linspace(0.1, 1.5, 15) * allowed:
