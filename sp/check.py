@@ -6,6 +6,7 @@ and never the planner's state; :mod:`sp.oracle` is the second, exact oracle.
 from __future__ import annotations
 
 import math
+import os
 import sys
 import types
 from dataclasses import dataclass
@@ -294,28 +295,36 @@ class NoVerdict:
                 "found before it")
 
 
+def _exact_child(wr, assembly, plan, options) -> None:  # pragma: no cover - runs in the child
+    from .errors import PlanningError
+    from .oracle import check_exact
+    try:
+        wr.send(("ok", check_exact(assembly, plan, progress=lambda k, j, n: wr.send(("at", (k, j, n))), **options)))
+    except BaseException as e:  # noqa: BLE001 - sent to the parent, which raises it
+        wr.send(("error", f"{e}" if isinstance(e, PlanningError) else f"{type(e).__name__}: {e}"))
+    finally:
+        # what was sent is in the pipe; no interpreter shutdown (nanobind's "leaked" lines)
+        sys.stdout.flush()
+        sys.stderr.flush()
+        os._exit(0)
+
+
 def check_exact_within(assembly, plan: Plan, seconds: float, **options):
-    """:func:`sp.oracle.check_exact` in a forked child process given ``seconds``: its
+    """:func:`sp.oracle.check_exact` in a child process given ``seconds``: its
     :class:`~sp.oracle.OracleReport`, or a :class:`NoVerdict` that says where it was when the time
     was up (one exact intersection can take seconds, so the child is stopped, not asked to stop).
-    An error in the child is raised here as a :class:`~sp.errors.PlanningError`."""
+    An error in the child is raised here as a :class:`~sp.errors.PlanningError`. The child is
+    spawned, not forked: manifold3d's thread pool does not survive a fork (a child forked from a
+    process that had used it intersected on one core, the interfering thread's check taking more
+    than 900 s against 647 s), and the assembly and plan are sent to it pickled."""
     import multiprocessing as mp
     import time
 
     from .errors import PlanningError
-    from .oracle import check_exact
     seconds = _positive(seconds, "exact oracle's time limit")
-    ctx = mp.get_context("fork")
+    ctx = mp.get_context("spawn")
     rd, wr = ctx.Pipe(duplex=False)
-
-    def child():  # pragma: no cover - runs in the forked child
-        try:
-            wr.send(("ok", check_exact(assembly, plan, progress=lambda k, j, n: wr.send(("at", (k, j, n))),
-                                       **options)))
-        except BaseException as e:  # noqa: BLE001 - sent to the parent, which raises it
-            wr.send(("error", f"{e}" if isinstance(e, PlanningError) else f"{type(e).__name__}: {e}"))
-
-    proc = ctx.Process(target=child, daemon=True)
+    proc = ctx.Process(target=_exact_child, args=(wr, assembly, plan, options), daemon=True)
     proc.start()
     wr.close()
     deadline = time.monotonic() + seconds
