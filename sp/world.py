@@ -220,6 +220,7 @@ class World:
         # each part's box as centre and half sizes (plain floats, for _box_at)
         self._box_ch = [tuple(float(c) for c in np.r_[0.5 * (a + b), 0.5 * (b - a)])
                         for a, b in zip(self._lo, self._hi)]
+        self._box_lh = [tuple(float(c) for c in np.r_[a, b]) for a, b in zip(self._lo, self._hi)]
         self._box_eps = 1e-12 * (self.bounds.diagonal + float(np.max(np.abs(self._lo), initial=0.0))
                                  + float(np.max(np.abs(self._hi), initial=0.0)))
         self._nlo = self._lo - self._box_pad
@@ -518,6 +519,13 @@ class World:
     # ------------------------------------------------------------------ validity
 
     def _candidates(self, lo, hi, skip: int) -> np.ndarray:
+        if self.broadphase and len(self._box_lh) <= 16:
+            # a few parts (a puzzle, a fastener pair): plain floats cost a third of the arrays' ufuncs
+            (l0, l1, l2), (h0, h1, h2) = lo.tolist(), hi.tolist()
+            boxes = zip(self.present_mask.tolist(), self._box_lh)
+            return np.array([j for j, (on, (a0, a1, a2, b0, b1, b2)) in enumerate(boxes)
+                             if on and j != skip and a0 <= h0 and a1 <= h1 and a2 <= h2
+                             and b0 >= l0 and b1 >= l1 and b2 >= l2], dtype=np.intp)
         if self.broadphase:
             mask = self.present_mask & (self._lo <= hi).all(axis=1) & (self._hi >= lo).all(axis=1)
         else:

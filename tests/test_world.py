@@ -216,6 +216,26 @@ def test_moving_box_is_the_box_of_the_turned_corners():
     assert w.collisions("mover", np.r_[2.5, 0.0, 0.0, g.quat_from_axis_angle((0, 0, 1), 0.7)]) == frozenset({"w1"})
 
 
+def test_the_broadphase_of_a_few_parts_is_the_boxes_test():
+    """With 16 parts or fewer the broadphase compares plain floats: the same parts, in the same
+    order, as the boxes' array test, for random boxes (touching ones included) and present sets."""
+    w = World(row_of_walls())
+    assert len(w.names) <= 16
+    rng = np.random.default_rng(11)
+    for k in range(300):
+        w.present_mask[:] = rng.random(len(w.names)) < 0.7
+        skip = int(rng.integers(len(w.names)))
+        j = int(rng.integers(len(w.names)))
+        lo = w._lo[j] + rng.normal(size=3) * 2.0
+        hi = lo + np.abs(rng.normal(size=3)) * 2.0
+        if k % 3 == 0:  # a box that touches part j's from outside
+            lo = w._hi[j].copy()
+            hi = lo + 1.0
+        want = np.nonzero(w.present_mask & (w._lo <= hi).all(axis=1) & (w._hi >= lo).all(axis=1))[0]
+        got = w._candidates(lo, hi, skip)
+        assert got.dtype == np.intp and got.tolist() == [x for x in want.tolist() if x != skip]
+
+
 def test_check_motion_tests_the_end_pose_first():
     """An obstacle only at the end pose: one check, the end, and nothing else."""
     asm = _asm(mover=box((0, 0, 0), (1, 1, 1)), wall=box((10.4, 0, 0), (10.6, 1, 1)))
