@@ -51,8 +51,9 @@ Sampling
     ``|t_b - t_a| + theta * r`` (``theta`` the segment's rotation angle, ``r`` the largest distance
     of a vertex of the part's hull from the axis of that turn, which passes through the world
     origin about which ``R`` turns: ``R(s) = R(q_a) exp(s theta u)`` turns each point about the
-    axis ``u``, fixed in the part's frame, and keeps its distance from it). The segment is cut into ``n = ceil(that / step)`` equal steps of ``s``, ``step = step_fraction *
-    tolerance`` (default 1/2): no point of the moving part travels more than ``step`` between two
+    axis ``u``, fixed in the part's frame, and keeps its distance from it). The segment is cut
+    into ``n = ceil(that / step)`` equal steps of ``s``, ``step = step_fraction * tolerance``
+    (default 1/2): no point of the moving part travels more than ``step`` between two
     samples. A pose whose box (the part's box turned and moved) misses a present part's box is
     not intersected with it. Along a segment a part is walked past each present part with steps
     of ``step`` plus a lower bound of their gap (:func:`_walk`), or, for a pair that overlaps as
